@@ -1,0 +1,660 @@
+"""The Delta robot D4-500: parameters, kinematics and singularities (thesis ch. 3).
+
+Conventions (the course's, stated once on the notation page and used everywhere):
+
+* base frame at the centre of the fixed base, ``z`` up, the travelling plate below (``z < 0``);
+* arm ``i`` (``i = 1, 2, 3``) sits at azimuth ``phi_i = (i - 1) * 120 deg``;
+* the motor angle ``theta_i`` is measured from the horizontal, positive when the arm points down;
+* of the two inverse-kinematics solutions the one with the elbow farther from the central axis
+  (larger ``R_A + L_A cos theta_i``) is taken: the usual working mode.
+
+Geometry of leg ``i`` with the unit vector ``e_i = (cos phi_i, sin phi_i, 0)``:
+
+* motor axis point ``F_i = R_A e_i``
+* elbow ``J_i = (R_A + L_A cos theta_i) e_i + (0, 0, -L_A sin theta_i)``
+* plate joint ``P_i = P + R_B e_i``
+* closure ``|J_i - P_i|^2 = L_B^2`` (three equations, one per leg).
+
+Every function accepts one configuration of shape ``(3,)`` or a batch of shape ``(n, 3)``.
+
+Examples
+--------
+>>> import numpy as np
+>>> robot = DeltaRobot()
+>>> p = robot.fk(np.zeros(3))
+>>> np.allclose(p, [0.0, 0.0, -0.340441], atol=1e-6)
+True
+>>> np.allclose(robot.ik(p), 0.0, atol=1e-12)
+True
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from functools import cached_property
+from importlib import resources
+
+import numpy as np
+
+__all__ = [
+    "UnreachableError",
+    "DeltaRobot",
+    "PHI",
+    "thesis_tables",
+]
+
+#: arm azimuths phi_i = (i - 1) * 120 deg, in rad
+PHI = np.deg2rad([0.0, 120.0, 240.0])
+_E = np.stack([np.cos(PHI), np.sin(PHI), np.zeros(3)], axis=1)  # row i: unit vector e_i
+
+
+class UnreachableError(ValueError):
+    """A Cartesian point (or a set of joint angles) for which the Delta robot has no assembly."""
+
+
+def thesis_tables() -> dict:
+    """The thesis' tables as printed (SI units), shipped with the package.
+
+    Returns
+    -------
+    dict
+        Keys ``table_3_1``, ``table_4_1`` ... ``table_6_4`` and the examples' geometry.
+
+    Examples
+    --------
+    >>> thesis_tables()["table_3_1"]["L_A_m"]
+    0.15
+    """
+    text = resources.files("deltacourse").joinpath("data/thesis_tables.json").read_text()
+    return json.loads(text)
+
+
+def _as_batch(x, name: str, width: int = 3) -> tuple[np.ndarray, bool]:
+    """Validate ``x`` as shape (width,) or (n, width) of finite floats; return (batch, was_single)."""
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 1 and a.shape[0] == width:
+        single = True
+        a = a[None, :]
+    elif a.ndim == 2 and a.shape[1] == width:
+        single = False
+    else:
+        raise ValueError(f"{name} must have shape ({width},) or (n, {width}), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains non-finite values: {x!r}")
+    return a, single
+
+
+@dataclass(frozen=True)
+class DeltaRobot:
+    """A Delta robot with rotary actuators; defaults are the D4-500 of Table 3.1.
+
+    Parameters
+    ----------
+    la, lb : float
+        Upper-arm length ``L_A`` and forearm (parallelogram rod) length ``L_B`` in m.
+    ra, rb : float
+        Distance from the base centre to a motor axis ``R_A`` and from the plate centre to a
+        forearm joint ``R_B`` in m.
+    ma, mb, mc, m_elbow : float
+        Masses in kg of one upper arm, one forearm rod (two per leg), the plate and one elbow.
+    im : float
+        Motor inertia ``I_m`` in kg m^2.
+    payload : float
+        Mass carried by the plate in kg.
+    tau_max : float
+        Symmetric torque limit in N m (``-tau_max <= tau_i <= tau_max``).
+    g : float
+        Gravity in m/s^2. The course uses 9.81; the thesis rounds to 9.8.
+    r : float
+        Share of a forearm rod's mass lumped at the elbow (Codourey's hypothesis, App. A.1).
+    workspace : tuple
+        The box of Table 3.1, ``((xmin, xmax), (ymin, ymax), (zmin, zmax))`` in m.
+
+    Examples
+    --------
+    >>> robot = DeltaRobot()
+    >>> robot.tau_max
+    35.2
+    >>> DeltaRobot(payload=0.05).m_nt > robot.m_nt
+    True
+    """
+
+    la: float = 0.15
+    lb: float = 0.40
+    ra: float = 0.10
+    rb: float = 0.04
+    ma: float = 0.140
+    mb: float = 0.124
+    mc: float = 0.222
+    m_elbow: float = 0.042
+    im: float = 3.96e-5
+    payload: float = 0.0
+    tau_max: float = 35.2
+    g: float = 9.81
+    r: float = 2.0 / 3.0
+    workspace: tuple = field(
+        default=((-0.11074, 0.11074), (-0.11074, 0.11074), (-0.5054, -0.2839))
+    )
+
+    def __post_init__(self) -> None:
+        for name in ("la", "lb", "ra", "rb", "tau_max", "g"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+        for name in ("ma", "mb", "mc", "m_elbow", "im", "payload"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be a non-negative finite number, got {v!r}")
+        if not 0.0 <= self.r <= 1.0:
+            raise ValueError(f"r must lie in [0, 1], got {self.r!r}")
+        if self.lb <= abs(self.ra - self.rb):
+            raise ValueError("lb must exceed |ra - rb|, otherwise the plate cannot hang below the base")
+
+    # ------------------------------------------------------------------ lumped masses (App. A.1)
+    @property
+    def ib(self) -> float:
+        """Arm inertia about the motor axis ``I_b = I_m + L_A^2 (m_a/3 + m_elbow + 2 r m_b)`` (A.3)."""
+        return self.im + self.la**2 * (self.ma / 3 + self.m_elbow + 2 * self.r * self.mb)
+
+    @property
+    def m_nt(self) -> float:
+        """Mass moving with the plate ``m_nt = m_c + m_payload + 6 (1 - r) m_b`` (A.4)."""
+        return self.mc + self.payload + 6 * (1 - self.r) * self.mb
+
+    @property
+    def m_arm(self) -> float:
+        """Mass of one arm with its elbow and lumped forearm share, ``m_a + m_elbow + 2 r m_b``."""
+        return self.ma + self.m_elbow + 2 * self.r * self.mb
+
+    @property
+    def r_gb(self) -> float:
+        """Distance from the motor axis to the arm's centre of mass ``r_Gb`` (A.5)."""
+        return self.la * (self.ma / 2 + self.m_elbow + 2 * self.r * self.mb) / self.m_arm
+
+    @property
+    def home_z(self) -> float:
+        """Plate height with all arms horizontal: ``-sqrt(L_B^2 - (R_A - R_B + L_A)^2)``.
+
+        >>> round(DeltaRobot().home_z, 6)
+        -0.340441
+        """
+        return -float(np.sqrt(self.lb**2 - (self.ra - self.rb + self.la) ** 2))
+
+    # ------------------------------------------------------------------ geometry of the legs
+    def elbows(self, theta) -> np.ndarray:
+        """Elbow points ``J_i`` for joint angles ``theta``; shape ``(3, 3)`` or ``(n, 3, 3)``, row i = leg i.
+
+        >>> DeltaRobot().elbows([0, 0, 0])[0].round(6).tolist()
+        [0.25, 0.0, -0.0]
+        """
+        th, single = _as_batch(theta, "theta")
+        radial = self.ra + self.la * np.cos(th)  # (n, 3)
+        j = radial[:, :, None] * _E[None, :, :]
+        j[:, :, 2] = -self.la * np.sin(th)
+        return j[0] if single else j
+
+    def motor_points(self) -> np.ndarray:
+        """Motor-axis points ``F_i = R_A e_i``, shape ``(3, 3)``."""
+        return self.ra * _E.copy()
+
+    def plate_joints(self, p) -> np.ndarray:
+        """Plate joints ``P_i = P + R_B e_i``; shape ``(3, 3)`` or ``(n, 3, 3)``."""
+        pb, single = _as_batch(p, "p")
+        out = pb[:, None, :] + self.rb * _E[None, :, :]
+        return out[0] if single else out
+
+    # ------------------------------------------------------------------ inverse kinematics (3.2)
+    def ik(self, p) -> np.ndarray:
+        """Inverse kinematics: plate position ``P`` -> motor angles ``theta`` (closed form, 3.2).
+
+        In the frame of arm ``i`` (rotated by ``-phi_i``) the plate position is ``(x, y, z)`` and,
+        with ``d = R_A - R_B - x``, the closure becomes ``a cos(theta) + b sin(theta) = K`` with
+        ``a = 2 L_A d``, ``b = 2 L_A z`` and ``K = L_B^2 - L_A^2 - d^2 - y^2 - z^2``; hence
+        ``theta = atan2(b, a) +- acos(K / sqrt(a^2 + b^2))``, of which the working mode (larger
+        ``cos theta``) is taken.
+
+        Parameters
+        ----------
+        p : array_like, shape (3,) or (n, 3)
+            Plate centre position(s) in m.
+
+        Returns
+        -------
+        numpy.ndarray, same shape as ``p``
+            Motor angles in rad, in ``(-pi, pi]``.
+
+        Raises
+        ------
+        UnreachableError
+            If some point has no real solution (out of reach).
+
+        Examples
+        --------
+        >>> robot = DeltaRobot()
+        >>> np.round(robot.ik([0.05, -0.02, -0.40]), 4)
+        array([0.2178, 0.5292, 0.416 ])
+        >>> robot.ik([0, 0, -0.7])
+        Traceback (most recent call last):
+        ...
+        deltacourse.robot.UnreachableError: point [0.0, 0.0, -0.7] is out of reach (leg 1)
+        """
+        pb, single = _as_batch(p, "p")
+        c, s = np.cos(PHI), np.sin(PHI)
+        x = pb[:, 0:1] * c + pb[:, 1:2] * s  # (n, 3) local coordinates per arm
+        y = -pb[:, 0:1] * s + pb[:, 1:2] * c
+        z = np.repeat(pb[:, 2:3], 3, axis=1)
+        d = self.ra - self.rb - x
+        a = 2 * self.la * d
+        b = 2 * self.la * z
+        k = self.lb**2 - self.la**2 - d**2 - y**2 - z**2
+        rho = np.hypot(a, b)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = k / rho
+        bad = ~(np.abs(ratio) <= 1.0)
+        if np.any(bad):
+            row, leg = np.argwhere(bad)[0]
+            raise UnreachableError(
+                f"point {pb[row].tolist()} is out of reach (leg {leg + 1})"
+            )
+        alpha = np.arctan2(b, a)
+        beta = np.arccos(ratio)
+        t1 = alpha + beta
+        t2 = alpha - beta
+        theta = np.where(np.cos(t1) >= np.cos(t2), t1, t2)
+        theta = np.angle(np.exp(1j * theta))  # wrap to (-pi, pi]
+        return theta[0] if single else theta
+
+    def is_reachable(self, p) -> np.ndarray:
+        """Boolean mask: does inverse kinematics have a real solution at ``p``?
+
+        >>> DeltaRobot().is_reachable([[0, 0, -0.4], [0, 0, -0.7]]).tolist()
+        [True, False]
+        """
+        pb, single = _as_batch(p, "p")
+        ok = np.array([self._reachable_one(q) for q in pb])
+        return ok[0] if single else ok
+
+    def _reachable_one(self, q: np.ndarray) -> bool:
+        try:
+            self.ik(q)
+        except UnreachableError:
+            return False
+        return True
+
+    # ------------------------------------------------------------------ forward kinematics (3.3)
+    def fk(self, theta) -> np.ndarray:
+        """Forward kinematics: motor angles -> plate position (intersection of three spheres, 3.3).
+
+        Each leg confines the plate centre to a sphere of radius ``L_B`` about
+        ``C_i = J_i - R_B e_i``; of the two intersections of the three spheres the lower one is
+        the assembly mode of a Delta robot.
+
+        Parameters
+        ----------
+        theta : array_like, shape (3,) or (n, 3)
+            Motor angles in rad.
+
+        Returns
+        -------
+        numpy.ndarray, same shape as ``theta``
+            Plate position(s) in m.
+
+        Raises
+        ------
+        UnreachableError
+            If the spheres do not intersect (no assembly).
+
+        Examples
+        --------
+        >>> robot = DeltaRobot()
+        >>> np.round(robot.fk([0.2178, 0.5292, 0.416]), 4)
+        array([ 0.05, -0.02, -0.4 ])
+        >>> robot.fk([0.86, -1.45, -2.88])
+        Traceback (most recent call last):
+        ...
+        deltacourse.robot.UnreachableError: no assembly for theta [0.86, -1.45, -2.88]: the three spheres do not intersect
+        """
+        th, single = _as_batch(theta, "theta")
+        centres = self.elbows(th).reshape(-1, 3, 3) - self.rb * _E[None]
+        p, disc = _trilaterate(centres, self.lb, np)
+        bad = ~(disc >= 0)
+        if np.any(bad):
+            row = int(np.argmax(bad))
+            raise UnreachableError(
+                f"no assembly for theta {th[row].tolist()}: the three spheres do not intersect"
+            )
+        return p[0] if single else p
+
+    # ------------------------------------------------------------------ Jacobian (3.4)
+    def constraint_matrices(self, theta) -> tuple[np.ndarray, np.ndarray]:
+        """Codourey's ``A`` and ``B`` with ``A Pdot = B thetadot`` (3.4).
+
+        Row ``i`` of ``A`` is ``s_i^T = (P_i - J_i)^T``; ``B = diag(s_i^T b_i)`` with
+        ``b_i = dJ_i/dtheta_i``. ``det A = 0`` is a parallel singularity, ``B_ii = 0`` a serial one.
+
+        Returns
+        -------
+        (A, B) : each of shape (3, 3) or (n, 3, 3)
+        """
+        th, single = _as_batch(theta, "theta")
+        p = self.fk(th)
+        s = (p[:, None, :] + self.rb * _E[None]) - self.elbows(th).reshape(-1, 3, 3)
+        bvec = self._db(th)
+        a = s
+        b = np.zeros_like(s)
+        idx = np.arange(3)
+        b[:, idx, idx] = np.einsum("nij,nij->ni", s, bvec)
+        return (a[0], b[0]) if single else (a, b)
+
+    def _db(self, th: np.ndarray) -> np.ndarray:
+        """``b_i = dJ_i/dtheta_i`` for a batch, shape (n, 3, 3)."""
+        out = (-self.la * np.sin(th))[:, :, None] * _E[None]
+        out[:, :, 2] = -self.la * np.cos(th)
+        return out
+
+    def _ddb(self, th: np.ndarray) -> np.ndarray:
+        """``d^2 J_i / dtheta_i^2`` for a batch, shape (n, 3, 3)."""
+        out = (-self.la * np.cos(th))[:, :, None] * _E[None]
+        out[:, :, 2] = self.la * np.sin(th)
+        return out
+
+    def jacobian(self, theta) -> np.ndarray:
+        """Jacobian ``J = A^{-1} B`` with ``Pdot = J thetadot`` (3.4).
+
+        Parameters
+        ----------
+        theta : array_like, shape (3,) or (n, 3)
+
+        Returns
+        -------
+        numpy.ndarray, shape (3, 3) or (n, 3, 3)
+
+        Examples
+        --------
+        >>> robot = DeltaRobot()
+        >>> J = robot.jacobian([0.1, 0.2, 0.3])
+        >>> h = 1e-6
+        >>> col = (robot.fk([0.1 + h, 0.2, 0.3]) - robot.fk([0.1 - h, 0.2, 0.3])) / (2 * h)
+        >>> np.allclose(J[:, 0], col, atol=1e-8)
+        True
+        """
+        a, b = self.constraint_matrices(theta)
+        return np.linalg.solve(a, b)
+
+    def kinematics_state(self, theta, dtheta) -> dict:
+        """Position, velocity and the velocity-product term of the plate in one pass.
+
+        Returns a dict with ``p`` (plate position), ``J`` (Jacobian), ``Jdot_thetadot``
+        (``Jdot @ thetadot``, so that ``Pddot = J thetaddot + Jdot thetadot``) and ``Jdot``
+        (the full time derivative of ``J``). Shapes carry a leading batch axis when the input
+        does. The formulas follow from differentiating ``A Pdot = B thetadot`` once more:
+        ``(Jdot thetadot)_i`` solves ``A x = w`` with
+        ``w_i = -|sdot_i|^2 + thetadot_i^2 s_i . d^2J_i/dtheta_i^2``.
+        """
+        th, single = _as_batch(theta, "theta")
+        dth, _ = _as_batch(dtheta, "dtheta")
+        if dth.shape != th.shape:
+            raise ValueError(f"theta and dtheta must have the same shape, got {th.shape} and {dth.shape}")
+        p = self.fk(th)
+        s = (p[:, None, :] + self.rb * _E[None]) - self.elbows(th).reshape(-1, 3, 3)
+        bv = self._db(th)
+        bb = self._ddb(th)
+        idx = np.arange(3)
+        bdiag = np.einsum("nij,nij->ni", s, bv)
+        bmat = np.zeros_like(s)
+        bmat[:, idx, idx] = bdiag
+        jac = np.linalg.solve(s, bmat)
+        pdot = np.einsum("nij,nj->ni", jac, dth)
+        sdot = pdot[:, None, :] - bv * dth[:, :, None]
+        # Adot rows = sdot_i ; Bdot_ii = sdot_i.b_i + s_i.bb_i thetadot_i
+        bdot = np.zeros_like(s)
+        bdot[:, idx, idx] = np.einsum("nij,nij->ni", sdot, bv) + np.einsum("nij,nij->ni", s, bb) * dth
+        jdot = np.linalg.solve(s, bdot - np.einsum("nij,njk->nik", sdot, jac))
+        w = -np.einsum("nij,nij->ni", sdot, sdot) + dth**2 * np.einsum("nij,nij->ni", s, bb)
+        jdt = np.linalg.solve(s, w[..., None])[..., 0]
+        out = {"p": p, "pdot": pdot, "J": jac, "Jdot": jdot, "Jdot_thetadot": jdt}
+        if single:
+            out = {k: v[0] for k, v in out.items()}
+        return out
+
+    # ------------------------------------------------------------------ singularities (3.4)
+    def singularity_measures(self, theta) -> dict:
+        """Measures of closeness to a singularity at ``theta``.
+
+        Returns a dict with ``cond`` (2-norm condition number of ``J``), ``det_a`` and ``det_b``
+        (of Codourey's matrices, each normalised by ``L_B^3`` resp. ``(L_A L_B)^3``, so that they
+        are dimensionless): ``det_a -> 0`` is a parallel (assembly) singularity, ``det_b -> 0`` a
+        serial one (an arm aligned with its forearm).
+
+        >>> m = DeltaRobot().singularity_measures([0.0, 0.0, 0.0])
+        >>> bool(1.0 <= m["cond"] < 3.0)
+        True
+        """
+        a, b = self.constraint_matrices(theta)
+        jac = np.linalg.solve(a, b)
+        return {
+            "cond": np.linalg.cond(jac),
+            "det_a": np.linalg.det(a) / self.lb**3,
+            "det_b": np.linalg.det(b) / (self.la * self.lb) ** 3,
+        }
+
+    # ------------------------------------------------------------------ workspace (Table 3.1)
+    @cached_property
+    def _ws(self) -> np.ndarray:
+        return np.asarray(self.workspace, dtype=float)
+
+    def in_workspace_box(self, p) -> np.ndarray:
+        """Boolean mask: does ``p`` lie in the workspace box of Table 3.1?"""
+        pb, single = _as_batch(p, "p")
+        ws = self._ws
+        ok = np.all((pb >= ws[:, 0] - 1e-12) & (pb <= ws[:, 1] + 1e-12), axis=1)
+        return ok[0] if single else ok
+
+    def sample_workspace(self, n: int, seed: int = 0, box: bool = True) -> np.ndarray:
+        """``n`` random reachable plate positions, uniform in the workspace box.
+
+        Parameters
+        ----------
+        n : int
+            Number of points wanted.
+        seed : int
+            Seed of the random generator.
+        box : bool
+            Sample inside the workspace box of Table 3.1 (True) or inside a box enclosing the
+            whole reachable set (False).
+
+        Examples
+        --------
+        >>> pts = DeltaRobot().sample_workspace(5, seed=1)
+        >>> pts.shape
+        (5, 3)
+        >>> bool(DeltaRobot().is_reachable(pts).all())
+        True
+        """
+        rng = np.random.default_rng(seed)
+        if box:
+            lo, hi = self._ws[:, 0], self._ws[:, 1]
+        else:
+            reach = self.la + self.lb + self.ra
+            lo = np.array([-reach, -reach, -(self.la + self.lb)])
+            hi = np.array([reach, reach, 0.0])
+        out = []
+        while sum(len(o) for o in out) < n:
+            cand = rng.uniform(lo, hi, size=(max(4 * n, 64), 3))
+            out.append(cand[self.is_reachable(cand)])
+        return np.concatenate(out)[:n]
+
+    def workspace_slice(self, z: float, n: int = 101, half_width: float | None = None) -> dict:
+        """Reachability and conditioning on the horizontal plane ``z`` (for maps and plots).
+
+        Returns a dict with grids ``x``, ``y`` (n x n), ``reachable`` (bool), ``cond`` (condition
+        number of J, NaN where unreachable) and ``theta`` ((n, n, 3), NaN where unreachable).
+        """
+        hw = half_width if half_width is not None else self.la + self.lb + self.ra - self.rb
+        xs = np.linspace(-hw, hw, n)
+        x, y = np.meshgrid(xs, xs)
+        pts = np.stack([x.ravel(), y.ravel(), np.full(x.size, z)], axis=1)
+        th = np.full_like(pts, np.nan)
+        cond = np.full(len(pts), np.nan)
+        reach = np.zeros(len(pts), dtype=bool)
+        for i, q in enumerate(pts):
+            try:
+                th[i] = self.ik(q)
+                cond[i] = np.linalg.cond(self.jacobian(th[i]))
+                reach[i] = True
+            except (UnreachableError, np.linalg.LinAlgError):
+                pass
+        return {
+            "x": x,
+            "y": y,
+            "reachable": reach.reshape(x.shape),
+            "cond": cond.reshape(x.shape),
+            "theta": th.reshape(*x.shape, 3),
+        }
+
+    # ------------------------------------------------------------------ dynamics (App. A.1)
+    def inverse_dynamics(self, theta, dtheta, ddtheta) -> np.ndarray:
+        """Joint torques from Codourey's virtual-work model, ``tau = M thetaddot + C thetadot + G`` (A.13).
+
+        See :func:`deltacourse.dynamics.inverse_dynamics`.
+        """
+        from . import dynamics
+
+        return dynamics.inverse_dynamics(self, theta, dtheta, ddtheta)
+
+    def inverse_dynamics_lagrangian(self, theta, dtheta, ddtheta) -> np.ndarray:
+        """Joint torques from the Euler-Lagrange equations of ``L = T - V`` (CasADi AD).
+
+        See :func:`deltacourse.dynamics.inverse_dynamics_lagrangian`.
+        """
+        from . import dynamics
+
+        return dynamics.inverse_dynamics_lagrangian(self, theta, dtheta, ddtheta)
+
+    def energies(self, theta, dtheta) -> tuple:
+        """Kinetic and potential energy ``(T, V)`` in J. See :func:`deltacourse.dynamics.energies`."""
+        from . import dynamics
+
+        return dynamics.energies(self, theta, dtheta)
+
+
+def _trilaterate(centres, radius, xp):
+    """Lower intersection of three spheres of equal ``radius`` about the rows of ``centres``.
+
+    Works for NumPy batches (``centres`` of shape (n, 3, 3), ``xp = numpy``) and for a single
+    CasADi expression (``centres`` a list of three 3-vectors, ``xp = casadi``). Returns the point(s)
+    and the discriminant (negative: no intersection).
+    """
+    if xp is np:
+        c1, c2, c3 = centres[:, 0], centres[:, 1], centres[:, 2]
+
+        def dot(u, v):
+            return np.sum(u * v, axis=-1, keepdims=True)
+
+        def cross(u, v):
+            return np.cross(u, v)
+
+        def sqrt(v):
+            return np.sqrt(np.maximum(v, 0.0))
+
+        def sign(v):
+            return np.where(v >= 0, 1.0, -1.0)
+
+        def zpart(v):
+            return v[..., 2:3]
+    else:
+        c1, c2, c3 = centres
+
+        def dot(u, v):
+            return xp.dot(u, v)
+
+        cross = xp.cross
+        sqrt = xp.sqrt
+        sign = xp.sign
+
+        def zpart(v):
+            return v[2]
+
+    d21 = c2 - c1
+    d31 = c3 - c1
+    d = sqrt(dot(d21, d21))
+    ex = d21 / d
+    i = dot(ex, d31)
+    ey_raw = d31 - i * ex
+    ey = ey_raw / sqrt(dot(ey_raw, ey_raw))
+    ez = cross(ex, ey)
+    ez = ez * sign(zpart(ez))  # orient ez upward so that "lower" is -ez
+    j = dot(ey, d31)
+    x = d / 2
+    y = (i**2 + j**2) / (2 * j) - i * x / j
+    disc = radius**2 - x**2 - y**2
+    z = sqrt(disc)
+    p = c1 + x * ex + y * ey - z * ez
+    if xp is np:
+        return p, disc[:, 0]
+    return p, disc
+
+
+# ---------------------------------------------------------------------- symbolic kinematics
+def fk_symbolic(robot: DeltaRobot, theta):
+    """Forward kinematics as a CasADi expression (for automatic differentiation and NLPs).
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    theta : casadi.SX or casadi.MX, shape (3, 1)
+
+    Returns
+    -------
+    casadi expression, shape (3, 1): the plate position, the same branch as :meth:`DeltaRobot.fk`.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> th = ca.SX.sym("th", 3)
+    >>> f = ca.Function("fk", [th], [fk_symbolic(DeltaRobot(), th)])
+    >>> np.allclose(np.array(f([0.2, 0.5, 0.4])).ravel(), DeltaRobot().fk([0.2, 0.5, 0.4]))
+    True
+    """
+    import casadi as ca
+
+    centres = []
+    for i in range(3):
+        e = ca.DM(_E[i])
+        radial = robot.ra + robot.la * ca.cos(theta[i]) - robot.rb
+        centres.append(ca.vertcat(radial * e[0], radial * e[1], -robot.la * ca.sin(theta[i])))
+    p, _ = _trilaterate(centres, robot.lb, ca)
+    return p
+
+
+def ik_symbolic(robot: DeltaRobot, p):
+    """Inverse kinematics as a CasADi expression (working mode, valid inside the reachable set).
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> q = ca.SX.sym("p", 3)
+    >>> f = ca.Function("ik", [q], [ik_symbolic(DeltaRobot(), q)])
+    >>> pt = [0.05, -0.02, -0.40]
+    >>> np.allclose(np.array(f(pt)).ravel(), DeltaRobot().ik(pt))
+    True
+    """
+    import casadi as ca
+
+    out = []
+    for i in range(3):
+        c, s = float(np.cos(PHI[i])), float(np.sin(PHI[i]))
+        x = p[0] * c + p[1] * s
+        y = -p[0] * s + p[1] * c
+        z = p[2]
+        d = robot.ra - robot.rb - x
+        a = 2 * robot.la * d
+        b = 2 * robot.la * z
+        k = robot.lb**2 - robot.la**2 - d**2 - y**2 - z**2
+        rho = ca.sqrt(a**2 + b**2)
+        # working mode: theta = atan2(b, a) + acos(K / rho) has the larger cos when b < 0 ... choose
+        # the branch analytically: cos(alpha +- beta) larger <=> -+ sin(alpha) sin(beta) larger,
+        # i.e. sign = -sign(sin alpha) = -sign(b); below the base b < 0, so '+' is the working mode.
+        out.append(ca.atan2(b, a) - ca.sign(b) * ca.acos(k / rho))
+    return ca.vertcat(*out)
