@@ -240,6 +240,14 @@ class DeltaRobot:
         deltacourse.robot.UnreachableError: point [0.0, 0.0, -0.7] is out of reach (leg 1)
         """
         pb, single = _as_batch(p, "p")
+        theta, ok = self._ik_raw(pb)
+        if not np.all(ok):
+            row, leg = np.argwhere(~ok)[0]
+            raise UnreachableError(f"point {pb[row].tolist()} is out of reach (leg {leg + 1})")
+        return theta[0] if single else theta
+
+    def _ik_raw(self, pb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Closed-form IK of a batch without raising: angles (NaN where none) and a mask per leg."""
         c, s = np.cos(PHI), np.sin(PHI)
         x = pb[:, 0:1] * c + pb[:, 1:2] * s  # (n, 3) local coordinates per arm
         y = -pb[:, 0:1] * s + pb[:, 1:2] * c
@@ -251,36 +259,35 @@ class DeltaRobot:
         rho = np.hypot(a, b)
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = k / rho
-        bad = ~(np.abs(ratio) <= 1.0)
-        if np.any(bad):
-            row, leg = np.argwhere(bad)[0]
-            raise UnreachableError(
-                f"point {pb[row].tolist()} is out of reach (leg {leg + 1})"
-            )
+        ok = np.abs(ratio) <= 1.0
         alpha = np.arctan2(b, a)
-        beta = np.arccos(ratio)
+        beta = np.arccos(np.where(ok, ratio, np.nan))
         t1 = alpha + beta
         t2 = alpha - beta
         theta = np.where(np.cos(t1) >= np.cos(t2), t1, t2)
         theta = np.angle(np.exp(1j * theta))  # wrap to (-pi, pi]
-        return theta[0] if single else theta
+        return theta, ok
 
     def is_reachable(self, p) -> np.ndarray:
-        """Boolean mask: does inverse kinematics have a real solution at ``p``?
+        """Boolean mask: can the robot, as assembled, put its plate at ``p``?
+
+        True where inverse kinematics has a real solution *and* the forward kinematics of that
+        solution (the lower assembly) returns ``p``: close under the base the plate could sit in
+        the other assembly mode, which the robot cannot reach without crossing a parallel
+        singularity.
 
         >>> DeltaRobot().is_reachable([[0, 0, -0.4], [0, 0, -0.7]]).tolist()
         [True, False]
         """
         pb, single = _as_batch(p, "p")
-        ok = np.array([self._reachable_one(q) for q in pb])
-        return ok[0] if single else ok
-
-    def _reachable_one(self, q: np.ndarray) -> bool:
-        try:
-            self.ik(q)
-        except UnreachableError:
-            return False
-        return True
+        theta, ok = self._ik_raw(pb)
+        good = np.all(ok, axis=1)
+        if np.any(good):
+            centres = self.elbows(theta[good]).reshape(-1, 3, 3) - self.rb * _E[None]
+            back, disc = _trilaterate(centres, self.lb, np)
+            same = (disc >= 0) & (np.linalg.norm(back - pb[good], axis=1) < 1e-9)
+            good[np.flatnonzero(good)] = same
+        return good[0] if single else good
 
     # ------------------------------------------------------------------ forward kinematics (3.3)
     def fk(self, theta) -> np.ndarray:
@@ -497,14 +504,10 @@ class DeltaRobot:
         pts = np.stack([x.ravel(), y.ravel(), np.full(x.size, z)], axis=1)
         th = np.full_like(pts, np.nan)
         cond = np.full(len(pts), np.nan)
-        reach = np.zeros(len(pts), dtype=bool)
-        for i, q in enumerate(pts):
-            try:
-                th[i] = self.ik(q)
-                cond[i] = np.linalg.cond(self.jacobian(th[i]))
-                reach[i] = True
-            except (UnreachableError, np.linalg.LinAlgError):
-                pass
+        reach = self.is_reachable(pts)
+        if np.any(reach):
+            th[reach] = self.ik(pts[reach])
+            cond[reach] = np.linalg.cond(self.jacobian(th[reach]))
         return {
             "x": x,
             "y": y,

@@ -1,0 +1,63 @@
+# One-command set-up: every target creates .venv and installs the pinned dependencies first.
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+PY     := $(BIN)/python
+STAMP  := $(VENV)/.installed
+JB_FLAGS ?=
+
+.PHONY: help install book book-strict test unit nbval lab clean lock benchmarks
+
+help:
+	@echo "make book    build the HTML book (every notebook executed) into _build/html"
+	@echo "make test    unit tests, doctests and every notebook (nbval)"
+	@echo "make lab     JupyterLab on the notebooks"
+	@echo "make clean   remove the build and the virtual environment"
+
+$(STAMP): pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[book,test,lab]"
+	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $(STAMP)
+
+install: $(STAMP)
+
+book: $(STAMP)
+	$(BIN)/jupyter-book build . $(JB_FLAGS)
+	@$(MAKE) --no-print-directory no-strays
+
+# the build with warnings as errors, as CI runs it
+book-strict: $(STAMP)
+	$(BIN)/jupyter-book build . -W -n --keep-going
+	@$(MAKE) --no-print-directory no-strays
+
+test: $(STAMP)
+	$(PY) -m pytest tests deltacourse
+	$(PY) -m pytest --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
+	@$(MAKE) --no-print-directory no-strays
+
+unit: $(STAMP)
+	$(PY) -m pytest tests deltacourse
+
+nbval: $(STAMP)
+	$(PY) -m pytest --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
+
+# fail if a meshcat server or a kernel outlived the run
+no-strays:
+	@if pgrep -f "[m]eshcat-server|[i]pykernel_launcher" >/dev/null; then \
+	  echo "stray processes left running:"; pgrep -af "[m]eshcat-server|[i]pykernel_launcher"; exit 1; fi
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab --ip=127.0.0.1 notebooks
+
+benchmarks: $(STAMP)
+	for f in benchmarks/*.py; do echo "== $$f"; $(PY) $$f || exit 1; done
+
+lock: $(STAMP)
+	(echo "# Pinned versions of every dependency (make install uses it as a constraints file)."; \
+	 echo "# Regenerate with: make lock"; \
+	 $(PY) -m pip freeze --disable-pip-version-check | grep -v -i "^-e\|deltacourse") > constraints.txt
+
+clean:
+	rm -rf _build $(VENV) .pytest_cache student
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

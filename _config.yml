@@ -1,0 +1,57 @@
+# Jupyter Book 1.x configuration of the course
+title: "Path Planning and Trajectory Optimization for Parallel Robots"
+author: "The deltacourse authors"
+copyright: "2026"
+logo: ""
+only_build_toc_files: true
+exclude_patterns:
+  - .venv/*
+  - _build/*
+  - tests/*
+  - benchmarks/*
+  - student/*
+  - "**/.ipynb_checkpoints/*"
+  - README.md
+
+execute:
+  execute_notebooks: force
+  timeout: 1200
+  allow_errors: false
+  stderr_output: remove
+  exclude_patterns: []
+
+bibtex_bibfiles:
+  - book/references.bib
+
+html:
+  use_repository_button: false
+  use_download_button: true
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: jupyterlab
+  binderhub_url: ""
+  thebe: false
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - dollarmath
+    - colon_fence
+    - deflist
+    - substitution
+
+sphinx:
+  extra_extensions:
+    - sphinx_exercise
+  config:
+    bibtex_reference_style: author_year
+    suppress_warnings:
+      - "mystnb.unknown_mime_type"
+    nb_execution_show_tb: true
+    nb_merge_streams: true
+    html_show_copyright: false
+    mathjax3_config:
+      tex:
+        macros:
+          R: "\\mathbb{R}"

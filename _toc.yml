@@ -1,0 +1,15 @@
+format: jb-book
+root: book/intro
+parts:
+  - caption: Getting started
+    chapters:
+      - file: notebooks/00_introduction
+      - file: book/notation
+  - caption: The robot
+    chapters:
+      - file: notebooks/01_delta_robot
+      - file: notebooks/02_kinematics
+      - file: notebooks/03_dynamics
+  - caption: Reference
+    chapters:
+      - file: book/bibliography
