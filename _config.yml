@@ -10,6 +10,9 @@ exclude_patterns:
   - tests/*
   - benchmarks/*
   - student/*
+  - .pytest_cache/*
+  - "**/.pytest_cache/*"
+  - .ci/*
   - "**/.ipynb_checkpoints/*"
   - README.md
 
