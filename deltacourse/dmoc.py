@@ -1,0 +1,1356 @@
+"""Discrete Mechanics and Optimal Control (DMOC) for Lagrangian systems (thesis §5.3).
+
+DMOC (Marsden & West; Junge, Marsden & Ober-Blöbaum) discretizes the *variational principle*
+first and derives the equations of motion afterwards: the action integral over one time step is
+replaced by a discrete Lagrangian, the virtual work of the controls by discrete forces, and the
+discrete Lagrange-d'Alembert principle then yields the forced discrete Euler-Lagrange (DEL)
+equations. These become the equality constraints of a finite-dimensional optimization problem.
+
+The pieces, with the thesis' equation numbers:
+
+* discrete Lagrangian by the midpoint rule (5.49), (5.60)::
+
+      L_d(q_k, q_{k+1}) = h L((q_k + q_{k+1}) / 2, (q_{k+1} - q_k) / h)
+
+* discrete forces for a control held constant on ``[t_k, t_{k+1}]`` (5.50), (5.61)::
+
+      f^-_k = f^+_k = (h / 2) u_k
+
+* forced DEL equations at the interior nodes ``k = 1 .. n-1`` (5.52), (5.65)::
+
+      D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k = 0
+
+* discrete Legendre transforms (5.55), (5.56)::
+
+      p_k     =  D2 L_d(q_{k-1}, q_k) + f^+_{k-1}
+      p_{k-1} = -D1 L_d(q_{k-1}, q_k) - f^-_{k-1}
+
+* boundary conditions: the discrete momenta at the ends equal the continuous ones,
+  ``p = dL/dqdot`` (5.57), (5.58), (5.66), (5.67)::
+
+      D2 L(q_0, qdot_0) + D1 L_d(q_0, q_1) + f^-_0 = 0
+      -D2 L(q_n, qdot_n) + D2 L_d(q_{n-1}, q_n) + f^+_{n-1} = 0
+
+  (the plain-text thesis lost the minus sign of the second one).
+
+:func:`solve_rest_to_rest` solves rest-to-rest problems of any Lagrangian system (minimum time or
+minimum effort); :func:`solve_path` is the Delta robot's problem of §5.3.5: the configurations are
+the fixed nodes of a given joint-space path, the unknowns are the torques and the time steps
+(:func:`solve_fixed_nodes` is its generic core). Both use CasADi's SX expressions and IPOPT, with
+decision variables, residuals and objective scaled to order one (unscaled, IPOPT wanders).
+
+Along a fixed path the thesis' interval controls have a weakness worth knowing: the DEL
+equations only see the sums ``h_{k-1} u_{k-1} + h_k u_k``, and where a time-optimal torque
+jumps the controls pick up an alternating ("checkerboard") component that wastes torque; the
+minimum time then converges slowly (for the Delta spiral of §8 of the course specification:
+0.222 s at n = 50, 0.193 s at n = 400, against about 0.188 s). Controls at the nodes with
+trapezoidal discrete forces (``controls="node"``) avoid it (0.182 s at n = 50, 0.187 s at
+n = 400, from below because the bounds hold only at the nodes).
+
+Examples
+--------
+The double integrator ``L = m qdot^2 / 2`` moved by ``d = 1`` with ``|u| <= 1`` in minimum time:
+the optimum is bang-bang, ``T* = 2 sqrt(m d / u_max) = 2`` s, and with an even number of equal
+steps the DMOC solution hits it (here exactly, see the tests):
+
+>>> sol = solve_rest_to_rest(lambda q, v: 0.5 * v[0] ** 2, [0.0], [1.0], n=4, u_max=1.0)
+>>> sol.converged, round(sol.total_time, 6)
+(True, 2.0)
+>>> sol.u[:, 0].round(6).tolist()
+[1.0, 1.0, -1.0, -1.0]
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+from typing import Any, Callable, Mapping
+
+import casadi as ca
+import numpy as np
+
+__all__ = [
+    "DiscreteMechanics",
+    "DMOCSolution",
+    "discretize",
+    "discrete_lagrangian",
+    "discrete_forces",
+    "discrete_forces_trapezoid",
+    "del_residual",
+    "start_residual",
+    "end_residual",
+    "discrete_momenta",
+    "node_velocities",
+    "del_residuals",
+    "discrete_inverse_dynamics",
+    "integrate_del",
+    "solve_rest_to_rest",
+    "solve_path",
+    "solve_fixed_nodes",
+]
+
+Lagrangian = Callable[[Any, Any], Any]
+
+#: IPOPT settings used unless the caller overrides them (``ipopt_options``)
+DEFAULT_IPOPT_OPTIONS: dict = {
+    "print_level": 0,
+    "sb": "yes",
+    "tol": 1e-10,
+    "acceptable_tol": 1e-8,
+    "max_iter": 1000,
+}
+
+
+# ============================================================================ the discretization
+def discrete_lagrangian(lagrangian: Lagrangian, qk, qk1, h):
+    """Midpoint-rule discrete Lagrangian ``L_d = h L((q_k + q_{k+1})/2, (q_{k+1} - q_k)/h)`` (5.60).
+
+    It approximates the action ``int L dt`` over one time step ``[t_k, t_k + h]`` (5.49).
+
+    Parameters
+    ----------
+    lagrangian : callable ``lagrangian(q, qdot)``
+        The continuous Lagrangian ``L = T - V``.
+    qk, qk1 : numbers, arrays or CasADi expressions
+        Configurations at the two ends of the step.
+    h : float or CasADi expression
+        The time step.
+
+    Returns
+    -------
+    Whatever ``lagrangian`` returns for these arguments (a number or a CasADi expression).
+
+    Examples
+    --------
+    A free particle of mass 2 moving 0.1 in 0.1 s: ``L_d = h m v^2 / 2 = 0.1``.
+
+    >>> round(discrete_lagrangian(lambda q, v: 0.5 * 2.0 * v**2, 0.0, 0.1, 0.1), 12)
+    0.1
+    """
+    return h * lagrangian((qk + qk1) / 2, (qk1 - qk) / h)
+
+
+def discrete_forces(u, h) -> tuple:
+    """Left and right discrete forces ``f^-_k = f^+_k = (h/2) u_k`` of a constant control (5.61).
+
+    They approximate the virtual work ``int u . dq dt ~ f^-_k . dq_k + f^+_k . dq_{k+1}`` (5.50),
+    splitting the impulse ``h u_k`` of the step equally between its two end nodes.
+
+    Examples
+    --------
+    >>> discrete_forces(4.0, 0.5)
+    (1.0, 1.0)
+    """
+    half = h / 2 * u
+    return half, half
+
+
+def discrete_forces_trapezoid(u_k, u_k1, h) -> tuple:
+    """Discrete forces of a control given at the nodes, by the trapezoidal rule.
+
+    A variant of (5.61) (the thesis mentions the trapezoidal rule as an alternative, §5.3.4):
+    with ``u`` linear between the node values ``u_k`` and ``u_{k+1}``, the trapezoidal rule
+    gives ``f^-_k = (h/2) u_k`` and ``f^+_k = (h/2) u_{k+1}``, so the DEL equation at node ``k``
+    involves only ``u_k``: ``... + ((h_{k-1} + h_k)/2) u_k = 0``. Unlike interval controls this
+    has no alternating ("checkerboard") control mode (see :func:`solve_fixed_nodes`).
+
+    Examples
+    --------
+    >>> discrete_forces_trapezoid(2.0, 4.0, 0.5)
+    (0.5, 1.0)
+    """
+    return h / 2 * u_k, h / 2 * u_k1
+
+
+@dataclass(frozen=True, eq=False)
+class DiscreteMechanics:
+    """A Lagrangian system and its midpoint discretization as CasADi functions.
+
+    Built by :func:`discretize`; every function takes and returns column vectors of length
+    ``dof`` (``h`` is a scalar). ``D1`` and ``D2`` denote derivatives with respect to the first
+    and second argument, as in the thesis.
+
+    Attributes
+    ----------
+    dof : int
+        Number of generalized coordinates.
+    L : casadi.Function
+        ``L(q, qdot)``, the continuous Lagrangian.
+    D2L : casadi.Function
+        ``dL/dqdot (q, qdot)``, the continuous momentum.
+    mass : casadi.Function
+        ``d^2L/dqdot^2 (q, qdot)``, the mass matrix.
+    Ld : casadi.Function
+        ``L_d(q_k, q_{k+1}, h)``, the discrete Lagrangian (5.60).
+    D1Ld, D2Ld : casadi.Function
+        Its gradients with respect to ``q_k`` and ``q_{k+1}``.
+    D1Ld_jac : casadi.Function
+        ``d/dq_{k+1} D1Ld(q_k, q_{k+1}, h)`` (the Newton matrix of :func:`integrate_del`).
+    """
+
+    dof: int
+    L: ca.Function
+    D2L: ca.Function
+    mass: ca.Function
+    Ld: ca.Function
+    D1Ld: ca.Function
+    D2Ld: ca.Function
+    D1Ld_jac: ca.Function
+
+    def _sym(self, name: str, n: int | None = None) -> ca.SX:
+        return ca.SX.sym(name, self.dof if n is None else n)
+
+    @cached_property
+    def del_function(self) -> ca.Function:
+        """``r(q_{k-1}, q_k, q_{k+1}, h_{k-1}, h_k, u_{k-1}, u_k)``: the forced DEL residual (5.52)."""
+        qa, qb, qc = self._sym("q_prev"), self._sym("q"), self._sym("q_next")
+        ha, hb = ca.SX.sym("h_prev"), ca.SX.sym("h")
+        ua, ub = self._sym("u_prev"), self._sym("u")
+        r = del_residual(self, qa, qb, qc, ha, hb, ua, ub)
+        return ca.Function("del", [qa, qb, qc, ha, hb, ua, ub], [r])
+
+    @cached_property
+    def start_function(self) -> ca.Function:
+        """``r(q_0, q_1, h_0, u_0, qdot_0)``: the boundary condition at the start (5.57)."""
+        q0, q1, u0, v0 = self._sym("q0"), self._sym("q1"), self._sym("u0"), self._sym("qdot0")
+        h0 = ca.SX.sym("h0")
+        return ca.Function("start", [q0, q1, h0, u0, v0], [start_residual(self, q0, q1, h0, u0, v0)])
+
+    @cached_property
+    def end_function(self) -> ca.Function:
+        """``r(q_{n-1}, q_n, h_{n-1}, u_{n-1}, qdot_n)``: the boundary condition at the end (5.58)."""
+        qa, qn, ua, vn = self._sym("q_prev"), self._sym("qn"), self._sym("u_last"), self._sym("qdotn")
+        ha = ca.SX.sym("h_last")
+        return ca.Function("end", [qa, qn, ha, ua, vn], [end_residual(self, qa, qn, ha, ua, vn)])
+
+    def residual_matrix(self, Q, U, H, qdot0=None, qdotn=None):
+        """All DMOC equality constraints at once, a ``dof x (n+1)`` matrix (5.64)-(5.67).
+
+        Column 0 is the start condition, columns ``1 .. n-1`` the DEL equations at the interior
+        nodes (one mapped CasADi function), column ``n`` the end condition.
+
+        Parameters
+        ----------
+        Q : ``dof x (n+1)`` matrix (DM or SX) of nodes
+        U : controls, ``dof x n`` (one per interval, the thesis' forces (5.61)) or
+            ``dof x (n+1)`` (one per node, trapezoidal forces, see :func:`discrete_forces_trapezoid`)
+        H : ``1 x n`` row of time steps
+        qdot0, qdotn : velocities at the ends (zero: rest to rest)
+        """
+        n = H.shape[1]
+        if U.shape[1] not in (n, n + 1):
+            raise ValueError(f"U must have n = {n} or n + 1 columns, got {U.shape[1]}")
+        nodal = U.shape[1] == n + 1
+        z = ca.DM.zeros(self.dof)
+        v0 = z if qdot0 is None else ca.DM(qdot0)
+        vn = z if qdotn is None else ca.DM(qdotn)
+        first = self.start_function(Q[:, 0], Q[:, 1], H[0], U[:, 0], v0)
+        last = self.end_function(Q[:, n - 1], Q[:, n], H[n - 1], U[:, n], vn) if nodal else \
+            self.end_function(Q[:, n - 1], Q[:, n], H[n - 1], U[:, n - 1], vn)
+        if n < 2:
+            return ca.horzcat(first, last)
+        if nodal:
+            # trapezoid: f+_{k-1} = (h_{k-1}/2) u_k and f-_k = (h_k/2) u_k, i.e. (5.52) with
+            # u_{k-1} and u_k both replaced by the node control u_k
+            ua = ub = U[:, 1:n]
+        else:
+            ua, ub = U[:, 0 : n - 1], U[:, 1:n]
+        mid = self.del_function.map(n - 1)(Q[:, 0 : n - 1], Q[:, 1:n], Q[:, 2 : n + 1], H[0 : n - 1], H[1:n], ua, ub)
+        return ca.horzcat(first, mid, last)
+
+
+def discretize(lagrangian: Lagrangian, dof: int) -> DiscreteMechanics:
+    """Differentiate a Lagrangian and its midpoint discretization symbolically (CasADi SX).
+
+    Parameters
+    ----------
+    lagrangian : callable ``lagrangian(q, qdot)``
+        Builds the scalar ``L = T - V`` from two CasADi column vectors of length ``dof`` with
+        CasADi-compatible operations (``ca.sin``, ``ca.dot``, indexing ``q[0]``, ...).
+    dof : int
+        Number of generalized coordinates.
+
+    Returns
+    -------
+    DiscreteMechanics
+        Cached: the same ``(lagrangian, dof)`` gives the same object.
+
+    Examples
+    --------
+    >>> sys = discretize(lambda q, v: 0.5 * v[0] ** 2 - 0.5 * q[0] ** 2, 1)
+    >>> float(sys.Ld(0.0, 0.2, 0.1))   # h (v^2 - qbar^2) / 2 with v = 2, qbar = 0.1
+    0.1995
+    """
+    if not callable(lagrangian):
+        raise ValueError(f"lagrangian must be a callable lagrangian(q, qdot), got {lagrangian!r}")
+    if isinstance(dof, bool) or not isinstance(dof, (int, np.integer)) or dof < 1:
+        raise ValueError(f"dof must be a positive integer, got {dof!r}")
+    return _discretize(lagrangian, int(dof))
+
+
+@lru_cache(maxsize=64)
+def _discretize(lagrangian: Lagrangian, dof: int) -> DiscreteMechanics:
+    q, v = ca.SX.sym("q", dof), ca.SX.sym("qdot", dof)
+    lag = lagrangian(q, v)
+    if not isinstance(lag, (ca.SX, ca.MX, ca.DM)):
+        lag = ca.SX(lag)
+    if isinstance(lag, ca.MX):
+        raise ValueError("lagrangian must be built from SX-compatible operations, got an MX expression")
+    if lag.shape != (1, 1):
+        raise ValueError(f"lagrangian must return a scalar, got shape {lag.shape}")
+    p = ca.gradient(lag, v)
+    L = ca.Function("L", [q, v], [lag])
+    D2L = ca.Function("D2L", [q, v], [p])
+    mass = ca.Function("mass", [q, v], [ca.jacobian(p, v)])
+
+    qa, qb, h = ca.SX.sym("qa", dof), ca.SX.sym("qb", dof), ca.SX.sym("h")
+    ld = discrete_lagrangian(lambda qq, vv: L(qq, vv), qa, qb, h)
+    d1 = ca.gradient(ld, qa)
+    d2 = ca.gradient(ld, qb)
+    return DiscreteMechanics(
+        dof=dof,
+        L=L,
+        D2L=D2L,
+        mass=mass,
+        Ld=ca.Function("Ld", [qa, qb, h], [ld]),
+        D1Ld=ca.Function("D1Ld", [qa, qb, h], [d1]),
+        D2Ld=ca.Function("D2Ld", [qa, qb, h], [d2]),
+        D1Ld_jac=ca.Function("D1Ld_jac", [qa, qb, h], [ca.jacobian(d1, qb)]),
+    )
+
+
+def _mechanics(system, dof_hint) -> DiscreteMechanics:
+    """Accept a :class:`DiscreteMechanics` or a Lagrangian callable (then ``dof`` from the data)."""
+    if isinstance(system, DiscreteMechanics):
+        return system
+    return discretize(system, int(dof_hint))
+
+
+def _dof_of(x) -> int:
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return int(x.numel())
+    return int(np.asarray(x).size)
+
+
+def _cas(x):
+    """CasADi objects pass through; numbers and arrays become a DM column."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return x
+    return ca.DM(np.asarray(x, dtype=float).ravel())
+
+
+def _result(x):
+    """Numbers in, NumPy out; symbols in, symbols out."""
+    if isinstance(x, ca.DM):
+        return np.array(x).ravel()
+    return x
+
+
+def del_residual(system, q_prev, q, q_next, h_prev, h, u_prev, u):
+    """Forced discrete Euler-Lagrange equation at an interior node ``k`` (5.52).
+
+    ``D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k``, zero along a discrete
+    motion. ``h_prev``, ``u_prev`` belong to the interval ``[t_{k-1}, t_k]``, ``h``, ``u`` to
+    ``[t_k, t_{k+1}]``.
+
+    Parameters
+    ----------
+    system : DiscreteMechanics or callable ``lagrangian(q, qdot)``
+    q_prev, q, q_next : configurations ``q_{k-1}, q_k, q_{k+1}``
+    h_prev, h : time steps of the two intervals
+    u_prev, u : controls (generalized forces) on the two intervals
+
+    Returns
+    -------
+    numpy.ndarray (numeric input) or CasADi expression (symbolic input), length ``dof``.
+
+    Examples
+    --------
+    For the double integrator ``L = qdot^2/2`` the equation reads
+    ``(q_{k+1} - 2 q_k + q_{k-1}) / h^2 = (u_{k-1} + u_k) / 2``; ``q = t^2/2`` with ``u = 1``
+    satisfies it:
+
+    >>> L = lambda q, v: 0.5 * v[0] ** 2
+    >>> h = 0.1
+    >>> bool(abs(del_residual(L, [0.005], [0.02], [0.045], h, h, [1.0], [1.0])).max() < 1e-15)
+    True
+    """
+    sys = _mechanics(system, _dof_of(q))
+    _, f_plus_prev = discrete_forces(_cas(u_prev), h_prev)
+    f_minus, _ = discrete_forces(_cas(u), h)
+    return _result(sys.D2Ld(q_prev, q, h_prev) + sys.D1Ld(q, q_next, h) + f_plus_prev + f_minus)
+
+
+def start_residual(system, q0, q1, h0, u0, qdot0=None):
+    """Boundary condition at the start, ``D2 L(q_0, qdot_0) + D1 L_d(q_0, q_1) + f^-_0`` (5.57).
+
+    It says that the discrete momentum ``p_0 = -D1 L_d(q_0, q_1) - f^-_0`` of the left Legendre
+    transform (5.56) equals the continuous momentum ``dL/dqdot`` at the prescribed initial
+    velocity (zero by default: the motion starts at rest).
+
+    Examples
+    --------
+    Double integrator started at rest with ``u = 1``: ``q_1 = h^2 / 2``.
+
+    >>> bool(abs(start_residual(lambda q, v: 0.5 * v[0] ** 2, [0.0], [0.005], 0.1, [1.0])).max() < 1e-15)
+    True
+    """
+    sys = _mechanics(system, _dof_of(q0))
+    v0 = ca.DM.zeros(sys.dof) if qdot0 is None else qdot0
+    f_minus, _ = discrete_forces(_cas(u0), h0)
+    return _result(sys.D2L(q0, v0) + sys.D1Ld(q0, q1, h0) + f_minus)
+
+
+def end_residual(system, q_prev, qn, h, u, qdotn=None):
+    """Boundary condition at the end, ``-D2 L(q_n, qdot_n) + D2 L_d(q_{n-1}, q_n) + f^+_{n-1}`` (5.58).
+
+    The discrete momentum ``p_n = D2 L_d(q_{n-1}, q_n) + f^+_{n-1}`` of the right Legendre
+    transform (5.55) must equal ``dL/dqdot`` at the final velocity (zero: the motion ends at rest).
+
+    Examples
+    --------
+    >>> bool(abs(end_residual(lambda q, v: 0.5 * v[0] ** 2, [0.995], [1.0], 0.1, [-1.0])).max() < 1e-15)
+    True
+    """
+    sys = _mechanics(system, _dof_of(qn))
+    vn = ca.DM.zeros(sys.dof) if qdotn is None else qdotn
+    _, f_plus = discrete_forces(_cas(u), h)
+    return _result(-sys.D2L(qn, vn) + sys.D2Ld(q_prev, qn, h) + f_plus)
+
+
+# ============================================================================ numeric helpers
+def _as_motion(q, u, h, need_u: bool = True):
+    qa = np.asarray(q, dtype=float)
+    if qa.ndim == 1:
+        qa = qa[:, None]
+    if qa.ndim != 2 or qa.shape[0] < 2:
+        raise ValueError(f"q must have shape (n+1, dof) with n >= 1, got {np.shape(q)}")
+    n, dof = qa.shape[0] - 1, qa.shape[1]
+    ha = np.asarray(h, dtype=float)
+    ha = np.full(n, float(ha)) if ha.ndim == 0 else ha.ravel()
+    if ha.shape != (n,):
+        raise ValueError(f"h must be a scalar or have shape ({n},), got {np.shape(h)}")
+    if not (np.all(np.isfinite(ha)) and np.all(ha > 0)):
+        raise ValueError("time steps h must be positive and finite")
+    ua = None
+    if need_u:
+        ua = np.asarray(u, dtype=float)
+        if ua.ndim == 1 and dof == 1:
+            ua = ua[:, None]
+        if ua.ndim != 2 or ua.shape[1] != dof or ua.shape[0] not in (n, n + 1):
+            raise ValueError(f"u must have shape ({n}, {dof}) (interval controls) or ({n + 1}, {dof}) (node controls), got {np.shape(u)}")
+    for name, a in (("q", qa), ("u", ua)):
+        if a is not None and not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} contains non-finite values")
+    return qa, ua, ha
+
+
+def del_residuals(system, q, u, h, qdot0=None, qdotn=None) -> np.ndarray:
+    """Evaluate every DMOC equality constraint along a discrete motion, shape ``(n+1, dof)``.
+
+    Row 0 is the start condition (5.57), rows ``1 .. n-1`` the forced DEL equations (5.52) at the
+    interior nodes, row ``n`` the end condition (5.58). All zero for a DMOC solution.
+
+    Parameters
+    ----------
+    system : DiscreteMechanics or callable ``lagrangian(q, qdot)``
+    q : (n+1, dof) nodes
+    u : (n, dof) interval controls, or (n+1, dof) node controls (trapezoidal forces)
+    h : scalar or (n,) time steps
+    qdot0, qdotn : velocities at the ends, default zero (rest to rest)
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> q = np.where(t <= 0.5, t**2 / 2, 0.25 - (1 - t) ** 2 / 2)[:, None]   # bang-bang, d = 0.25
+    >>> r = del_residuals(lambda q, v: 0.5 * v[0] ** 2, q, [[1.0], [1.0], [-1.0], [-1.0]], 0.25)
+    >>> float(abs(r).max()) < 1e-15
+    True
+    """
+    qa, ua, ha = _as_motion(q, u, h)
+    sys = _mechanics(system, qa.shape[1])
+    r = sys.residual_matrix(ca.DM(qa.T), ca.DM(ua.T), ca.DM(ha).T, qdot0, qdotn)
+    return np.array(r).T
+
+
+def discrete_momenta(system, q, u, h) -> np.ndarray:
+    """Momenta at the nodes from the discrete Legendre transforms (5.55), (5.56), shape ``(n+1, dof)``.
+
+    ``p_0 = -D1 L_d(q_0, q_1) - f^-_0`` and ``p_k = D2 L_d(q_{k-1}, q_k) + f^+_{k-1}`` for
+    ``k >= 1``; at an interior node the two transforms agree exactly when the DEL equation holds.
+    Node controls (``u`` of shape (n+1, dof)) use the trapezoidal forces ``f^-_k = (h_k/2) u_k``,
+    ``f^+_{k-1} = (h_{k-1}/2) u_k``.
+
+    Examples
+    --------
+    >>> p = discrete_momenta(lambda q, v: 0.5 * v[0] ** 2, [[0.0], [0.005], [0.02]], [[1.0], [1.0]], 0.1)
+    >>> (p[:, 0].round(12) + 0.0).tolist()   # = velocity t for m = 1
+    [0.0, 0.1, 0.2]
+    """
+    qa, ua, ha = _as_motion(q, u, h)
+    sys = _mechanics(system, qa.shape[1])
+    n = len(ha)
+    if len(ua) == n + 1:  # node controls
+        f_minus0, f_plus = ha[0] / 2 * ua[0], (ha[:, None] / 2) * ua[1:]
+    else:
+        f_minus0, f_plus = ha[0] / 2 * ua[0], (ha[:, None] / 2) * ua
+    d1 = np.array(sys.D1Ld(qa[0], qa[1], ha[0])).ravel()
+    d2 = np.array(sys.D2Ld.map(n)(qa[:-1].T, qa[1:].T, ha[None, :])).T
+    return np.vstack([-d1 - f_minus0, d2 + f_plus])
+
+
+def node_velocities(system, q, u, h) -> np.ndarray:
+    """Velocities at the nodes: solve ``dL/dqdot (q_k, qdot_k) = p_k`` for the discrete momenta.
+
+    For a natural mechanical system (``T`` quadratic in ``qdot``) this is ``qdot_k = M(q_k)^{-1} p_k``;
+    a few Newton steps handle the general case.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n+1, dof)
+
+    Examples
+    --------
+    >>> v = node_velocities(lambda q, v: v[0] ** 2, [[0.0], [0.005], [0.02]], [[2.0], [2.0]], 0.1)
+    >>> (v[:, 0].round(12) + 0.0).tolist()
+    [0.0, 0.1, 0.2]
+    """
+    qa, ua, ha = _as_motion(q, u, h)
+    sys = _mechanics(system, qa.shape[1])
+    p = discrete_momenta(sys, qa, ua, ha)
+    m = len(qa)
+    v = np.zeros_like(qa)
+    d2l = sys.D2L.map(m)
+    mass = sys.mass.map(m)
+    dof = qa.shape[1]
+    for _ in range(4):
+        res = p - np.array(d2l(qa.T, v.T)).T
+        mm = np.array(mass(qa.T, v.T)).T.reshape(m, dof, dof)  # symmetric per node
+        dv = np.linalg.solve(mm, res[..., None])[..., 0]
+        v = v + dv
+        if np.max(np.abs(dv)) <= 1e-14 * (1 + np.max(np.abs(v))):
+            break
+    return v
+
+
+def discrete_inverse_dynamics(system, q, h, qdot0=None, qdotn=None, controls: str = "interval") -> np.ndarray:
+    """Controls that make a given discrete motion satisfy the DMOC constraints.
+
+    With the nodes ``q`` and the steps ``h`` fixed, (5.52), (5.57) and (5.58) are linear in the
+    controls. For interval controls (the thesis' (5.61)) there are ``n + 1`` equations per
+    coordinate for ``n`` unknowns,
+    ``(h_{k-1}/2) u_{k-1} + (h_k/2) u_k = -(D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}))``,
+    solved in the least-squares sense (exactly when the motion is consistent). For node controls
+    (trapezoidal forces) each node's equation gives its control directly,
+    ``((h_{k-1} + h_k)/2) u_k = -(D2 L_d + D1 L_d)``.
+
+    Used for warm starts and to compare the discrete torques with the continuous inverse dynamics:
+    node controls and the node averages ``(u_{k-1} + u_k)/2`` of interval controls converge with
+    order 2; the interval controls themselves carry an alternating error of order 1 that the
+    boundary conditions leave behind (measured in the tests).
+
+    Parameters
+    ----------
+    system : DiscreteMechanics or callable ``lagrangian(q, qdot)``
+    q : (n+1, dof) nodes;  h : scalar or (n,) time steps
+    qdot0, qdotn : velocities at the ends, default zero
+    controls : {"interval", "node"}
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, dof) or (n+1, dof) for node controls
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> q = np.where(t <= 0.5, t**2 / 2, 0.25 - (1 - t) ** 2 / 2)[:, None]
+    >>> L = lambda q, v: 0.5 * v[0] ** 2
+    >>> discrete_inverse_dynamics(L, q, 0.25)[:, 0].round(9).tolist()
+    [1.0, 1.0, -1.0, -1.0]
+    >>> (discrete_inverse_dynamics(L, q, 0.25, controls="node")[:, 0].round(9) + 0.0).tolist()
+    [1.0, 1.0, 0.0, -1.0, -1.0]
+    """
+    if controls not in ("interval", "node"):
+        raise ValueError(f"controls must be 'interval' or 'node', got {controls!r}")
+    qa, _, ha = _as_motion(q, None, h, need_u=False)
+    sys = _mechanics(system, qa.shape[1])
+    n = len(ha)
+    b = -del_residuals(sys, qa, np.zeros((n, qa.shape[1])), ha, qdot0, qdotn)  # residual without forces
+    if controls == "node":
+        weight = np.concatenate([[ha[0] / 2], (ha[:-1] + ha[1:]) / 2, [ha[-1] / 2]])
+        return b / weight[:, None]
+    a = np.zeros((n + 1, n))
+    idx = np.arange(n)
+    a[idx, idx] += ha / 2  # f^-_k enters node k
+    a[idx + 1, idx] += ha / 2  # f^+_k enters node k+1
+    u, *_ = np.linalg.lstsq(a, b, rcond=None)
+    return u
+
+
+def integrate_del(lagrangian, q0, q1, h: float, n: int, forces=None) -> np.ndarray:
+    """March the forced DEL equations (5.52): a variational integrator.
+
+    Given ``q_{k-1}`` and ``q_k``, Newton's method solves
+    ``D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}) + (h/2)(u_{k-1} + u_k) = 0`` for ``q_{k+1}``.
+
+    Parameters
+    ----------
+    lagrangian : callable ``lagrangian(q, qdot)`` or DiscreteMechanics
+    q0, q1 : array_like (dof,)
+        The first two nodes.
+    h : float
+        Time step.
+    n : int
+        Number of steps; nodes ``q_0 .. q_n`` are returned.
+    forces : array_like (n, dof), optional
+        Control ``u_k`` on each interval ``[t_k, t_{k+1}]`` (zero if omitted).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n+1, dof)
+
+    Examples
+    --------
+    A harmonic oscillator ``L = (qdot^2 - q^2)/2`` started on ``cos t``: after 100 steps of 0.01 s
+    the error is of order ``h^2``.
+
+    >>> h = 0.01
+    >>> q = integrate_del(lambda q, v: 0.5 * v[0] ** 2 - 0.5 * q[0] ** 2, [1.0], [np.cos(h)], h, 100)
+    >>> bool(abs(q[-1, 0] - np.cos(1.0)) < 1e-5)
+    True
+    """
+    q0a = np.atleast_1d(np.asarray(q0, dtype=float))
+    q1a = np.atleast_1d(np.asarray(q1, dtype=float))
+    if q0a.ndim != 1 or q1a.shape != q0a.shape:
+        raise ValueError(f"q0 and q1 must be vectors of equal length, got {np.shape(q0)} and {np.shape(q1)}")
+    if not (np.all(np.isfinite(q0a)) and np.all(np.isfinite(q1a))):
+        raise ValueError("q0 and q1 must be finite")
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"h must be positive and finite, got {h!r}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    dof = len(q0a)
+    if forces is None:
+        ua = np.zeros((n, dof))
+    else:
+        ua = np.asarray(forces, dtype=float).reshape(n, dof) if np.size(forces) == n * dof else None
+        if ua is None or not np.all(np.isfinite(ua)):
+            raise ValueError(f"forces must be finite with shape ({n}, {dof})")
+    sys = _mechanics(lagrangian, dof)
+    out = np.empty((n + 1, dof))
+    out[0], out[1] = q0a, q1a
+    for k in range(1, n):
+        qp, qc = out[k - 1], out[k]
+        known = np.array(sys.D2Ld(qp, qc, h)).ravel() + h / 2 * (ua[k - 1] + ua[k])
+        x = 2 * qc - qp  # extrapolated guess
+        for _ in range(50):
+            res = np.array(sys.D1Ld(qc, x, h)).ravel() + known
+            jac = np.array(sys.D1Ld_jac(qc, x, h)).reshape(dof, dof)
+            dx = np.linalg.solve(jac, -res)
+            x = x + dx
+            if np.max(np.abs(dx)) <= 1e-15 * (1 + np.max(np.abs(x))):
+                break
+        out[k + 1] = x
+    return out
+
+
+# ============================================================================ solutions
+@dataclass(frozen=True, eq=False)
+class DMOCSolution:
+    """Result of :func:`solve_rest_to_rest` and :func:`solve_path`.
+
+    Attributes
+    ----------
+    total_time : float
+        ``sum(h)`` in s.
+    q : (n+1, dof) nodes (for :func:`solve_path` the fixed path nodes).
+    u : (n, dof) controls, constant on each interval ((n+1, dof) for node controls).
+    h : (n,) time steps.
+    cost : float
+        The objective's value, unscaled (``sum h`` or ``sum h |u|^2``).
+    converged : bool
+        IPOPT reported success.
+    message : str
+        IPOPT's return status (``"Solve_Succeeded"``, ``"Maximum_Iterations_Exceeded"``, ...).
+    iterations : int
+        IPOPT iterations.
+    solve_time : float
+        Wall time of the IPOPT call in s.
+    build_time : float
+        Wall time to build the NLP (symbolic expressions, derivatives, solver) in s.
+    max_residual : float
+        Largest absolute DMOC equality-constraint residual at the returned point (N·m·s for the
+        Delta: momentum units).
+    objective : str
+        ``"time"`` or ``"effort"``.
+    controls : str
+        ``"interval"`` (``u`` has n rows, constant on each interval, (5.61)) or ``"node"``
+        (``u`` has n+1 rows, trapezoidal forces; :func:`solve_fixed_nodes` and :func:`solve_path` only).
+    """
+
+    total_time: float
+    q: np.ndarray
+    u: np.ndarray
+    h: np.ndarray
+    cost: float
+    converged: bool
+    message: str
+    iterations: int
+    solve_time: float
+    build_time: float = 0.0
+    max_residual: float = float("nan")
+    objective: str = "time"
+    controls: str = "interval"
+
+    @property
+    def t(self) -> np.ndarray:
+        """Time stamps of the nodes, ``(n+1,)``, starting at 0."""
+        return np.concatenate([[0.0], np.cumsum(self.h)])
+
+
+def _frozen(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+#: the scaled control bounds are +-(1 - 1e-8): IPOPT relaxes bounds by 1e-8 (bound_relax_factor),
+#: so the returned controls respect |u| <= u_max to rounding error
+_BOUND_SHRINK = 1.0 - 1e-8
+
+
+def _ipopt_options(user: Mapping | None) -> dict:
+    opts = {"print_time": False, "ipopt": dict(DEFAULT_IPOPT_OPTIONS)}
+    if user:
+        if not isinstance(user, Mapping):
+            raise ValueError(f"ipopt_options must be a mapping, got {user!r}")
+        for key, val in user.items():
+            if key.startswith("ipopt."):
+                opts["ipopt"][key[6:]] = val
+            elif key in ("print_time", "expand", "error_on_fail", "verbose", "record_time"):
+                opts[key] = val
+            else:
+                opts["ipopt"][key] = val
+    return opts
+
+
+def _run_ipopt(x, f, g, x0, lbx, ubx, ipopt_options):
+    """Build and call IPOPT; return (x*, stats, build_time, solve_time)."""
+    t0 = time.perf_counter()
+    solver = ca.nlpsol("dmoc", "ipopt", {"x": x, "f": f, "g": g}, _ipopt_options(ipopt_options))
+    t1 = time.perf_counter()
+    res = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
+    t2 = time.perf_counter()
+    stats = solver.stats()
+    return np.array(res["x"]).ravel(), stats, t1 - t0, t2 - t1
+
+
+def _finite_vector(x, name: str, dof: int | None = None) -> np.ndarray:
+    a = np.atleast_1d(np.asarray(x, dtype=float))
+    if a.ndim != 1 or (dof is not None and a.shape != (dof,)):
+        want = f"({dof},)" if dof is not None else "a vector"
+        raise ValueError(f"{name} must have shape {want}, got {np.shape(x)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains non-finite values: {x!r}")
+    return a
+
+
+def _limit_vector(u_max, dof: int, name: str) -> np.ndarray:
+    a = np.asarray(u_max, dtype=float)
+    a = np.full(dof, float(a)) if a.ndim == 0 else a
+    if a.shape != (dof,):
+        raise ValueError(f"{name} must be a scalar or have shape ({dof},), got {np.shape(u_max)}")
+    if not (np.all(np.isfinite(a)) and np.all(a > 0)):
+        raise ValueError(f"{name} must be positive and finite, got {u_max!r}")
+    return a
+
+
+def _guess_field(guess, name: str):
+    if isinstance(guess, Mapping):
+        return guess.get(name)
+    return getattr(guess, name, None)
+
+
+# ============================================================================ rest to rest
+def solve_rest_to_rest(
+    lagrangian: Lagrangian,
+    q0,
+    qf,
+    n: int,
+    u_max,
+    objective: str = "time",
+    duration: float | None = None,
+    h_bounds: tuple | None = None,
+    q_bounds: tuple | None = None,
+    initial_guess=None,
+    equal_steps: bool = True,
+    ipopt_options: Mapping | None = None,
+) -> DMOCSolution:
+    """Optimal rest-to-rest motion of a Lagrangian system by DMOC (5.46)-(5.61).
+
+    Unknowns: the interior nodes ``q_1 .. q_{n-1}``, the controls ``u_0 .. u_{n-1}`` (one per
+    interval, ``|u_i| <= u_max_i``) and, for the time-optimal problem, the time step(s).
+    Constraints: the forced DEL equations (5.52) at ``k = 1 .. n-1`` and the boundary conditions
+    (5.57), (5.58) with zero velocity at both ends, ``dof (n+1)`` equations in all.
+    Objective: ``sum h`` (``objective="time"``) or the midpoint-rule effort
+    ``C_d = h |u_k|^2`` summed over the intervals (5.53), (5.54), (5.59) with ``h = duration / n``
+    fixed (``objective="effort"``).
+
+    Scaling: controls are optimized as ``u / u_max``, time steps as ``h / h_ref`` with
+    ``h_ref = T_guess / n``, nodes per coordinate by the distance to travel, residuals are
+    divided by ``h_ref u_max`` (an impulse), the objective by its guessed size.
+
+    Parameters
+    ----------
+    lagrangian : callable ``lagrangian(q, qdot)`` -> CasADi scalar
+        ``L = T - V`` written with CasADi-compatible operations; ``q``, ``qdot`` are column vectors.
+    q0, qf : array_like (dof,)
+        Start and goal configurations (at rest).
+    n : int
+        Number of intervals (``n >= 2``).
+    u_max : float or array_like (dof,)
+        Control bounds ``|u_i| <= u_max_i``.
+    objective : {"time", "effort"}
+    duration : float, optional
+        Fixed final time; required for ``"effort"``, not used with ``"time"``.
+    h_bounds : (float, float), optional
+        Bounds of the free time step(s); default ``(h_ref / 100, 100 h_ref)``.
+    q_bounds : (lower, upper), optional
+        Bounds of the interior nodes, scalars or ``(dof,)`` arrays.
+    initial_guess : DMOCSolution or mapping with ``q`` (n+1, dof), ``u`` (n, dof), ``h``, optional
+        Warm start (missing fields are guessed). Default: a smooth cubic from ``q0`` to ``qf``,
+        ``T_guess`` from a double-integrator estimate with the mass matrix at ``q0``, the controls
+        from :func:`discrete_inverse_dynamics`.
+    equal_steps : bool
+        Time-optimal only: one common time step (the thesis' ``h``) or a free step per interval.
+    ipopt_options : mapping, optional
+        IPOPT options (``"max_iter"``, ``"tol"``, ...) overriding :data:`DEFAULT_IPOPT_OPTIONS`.
+
+    Returns
+    -------
+    DMOCSolution
+        ``converged=False`` (with IPOPT's status in ``message``) when IPOPT fails; never raises for
+        that.
+
+    Raises
+    ------
+    ValueError
+        Non-finite or wrongly shaped input, ``n < 2``, ``u_max <= 0``, an unknown objective, a
+        missing or non-positive duration, ``q0 == qf`` for the time-optimal problem.
+
+    Examples
+    --------
+    Minimum effort for the double integrator over ``T = 1``: the optimum of the continuous problem
+    costs ``12 d^2 / T^3 = 12``; the discrete one is slightly more.
+
+    >>> sol = solve_rest_to_rest(lambda q, v: 0.5 * v[0] ** 2, [0.0], [1.0], n=10, u_max=100.0,
+    ...                          objective="effort", duration=1.0)
+    >>> sol.converged, round(sol.cost, 4)
+    (True, 12.1212)
+    """
+    q0a = _finite_vector(q0, "q0")
+    dof = len(q0a)
+    qfa = _finite_vector(qf, "qf", dof)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"n must be an integer >= 2, got {n!r}")
+    n = int(n)
+    umax = _limit_vector(u_max, dof, "u_max")
+    if objective not in ("time", "effort"):
+        raise ValueError(f"objective must be 'time' or 'effort', got {objective!r}")
+    if objective == "effort":
+        if duration is None or not (np.isfinite(duration) and duration > 0):
+            raise ValueError(f"objective='effort' needs a positive finite duration, got {duration!r}")
+    elif duration is not None:
+        raise ValueError("duration fixes the final time; it is only used with objective='effort'")
+    dq = qfa - q0a
+    if objective == "time" and not np.any(dq != 0):
+        raise ValueError("q0 and qf coincide: the minimum time of a rest-to-rest motion is zero")
+    sys = discretize(lagrangian, dof)
+
+    # ---- guesses and scales
+    if objective == "effort":
+        t_guess = float(duration)
+    else:
+        m0 = np.array(sys.mass(q0a, np.zeros(dof))).reshape(dof, dof)
+        t_guess = float(np.max(2 * np.sqrt(np.abs(np.diag(m0)) * np.abs(dq) / umax)))
+        if not (np.isfinite(t_guess) and t_guess > 0):
+            t_guess = 1.0
+    g_h = _guess_field(initial_guess, "h") if initial_guess is not None else None
+    if g_h is not None:
+        g_h = np.asarray(g_h, dtype=float)
+        g_h = np.full(n, float(g_h)) if g_h.ndim == 0 else g_h.ravel()
+        if g_h.shape != (n,) or not (np.all(np.isfinite(g_h)) and np.all(g_h > 0)):
+            raise ValueError(f"initial_guess h must be positive with shape ({n},)")
+        if objective == "time":
+            t_guess = float(g_h.sum())
+    h_ref = t_guess / n
+    if objective == "effort":
+        h_fixed = np.full(n, float(duration) / n)
+    if h_bounds is None:
+        h_lo, h_hi = h_ref / 100, h_ref * 100
+    else:
+        h_lo, h_hi = (float(v) for v in h_bounds)
+        if not (np.isfinite(h_lo) and np.isfinite(h_hi) and 0 < h_lo < h_hi):
+            raise ValueError(f"h_bounds must satisfy 0 < lower < upper < inf, got {h_bounds!r}")
+    q_scale = np.maximum(np.abs(dq), 0.1 * np.max(np.abs(dq)))
+    q_scale = np.where(q_scale > 0, q_scale, 1.0)
+
+    g_q = _guess_field(initial_guess, "q") if initial_guess is not None else None
+    if g_q is None:
+        tau = np.linspace(0.0, 1.0, n + 1)[:, None]
+        g_q = q0a + dq * (3 * tau**2 - 2 * tau**3)
+    g_q = np.asarray(g_q, dtype=float).reshape(-1, dof) if np.size(g_q) == (n + 1) * dof else None
+    if g_q is None or not np.all(np.isfinite(g_q)):
+        raise ValueError(f"initial_guess q must be finite with shape ({n + 1}, {dof})")
+    h_start = h_fixed if objective == "effort" else (g_h if g_h is not None else np.full(n, h_ref))
+    if objective == "time":
+        h_start = np.clip(h_start, h_lo, h_hi)
+        if equal_steps:
+            h_start = np.full(n, float(np.clip(np.mean(h_start), h_lo, h_hi)))
+    g_u = _guess_field(initial_guess, "u") if initial_guess is not None else None
+    if g_u is None:
+        g_u = discrete_inverse_dynamics(sys, g_q, h_start)
+    g_u = np.asarray(g_u, dtype=float).reshape(-1, dof) if np.size(g_u) == n * dof else None
+    if g_u is None or not np.all(np.isfinite(g_u)):
+        raise ValueError(f"initial_guess u must be finite with shape ({n}, {dof})")
+    g_u = np.clip(g_u, -umax, umax)
+
+    # ---- bounds of the nodes
+    if q_bounds is not None:
+        try:
+            lo_q, hi_q = q_bounds
+        except (TypeError, ValueError):
+            raise ValueError(f"q_bounds must be a pair (lower, upper), got {q_bounds!r}") from None
+        lo_q = np.broadcast_to(np.asarray(lo_q, dtype=float), (dof,)).copy()
+        hi_q = np.broadcast_to(np.asarray(hi_q, dtype=float), (dof,)).copy()
+        if np.any(np.isnan(lo_q)) or np.any(np.isnan(hi_q)) or np.any(lo_q > hi_q):
+            raise ValueError(f"q_bounds must satisfy lower <= upper, got {q_bounds!r}")
+    else:
+        lo_q, hi_q = np.full(dof, -np.inf), np.full(dof, np.inf)
+    g_q = g_q.copy()
+    g_q[1:-1] = np.clip(g_q[1:-1], lo_q, hi_q)
+
+    # ---- symbolic NLP in scaled variables
+    t_build = time.perf_counter()
+    qs = ca.SX.sym("q_scaled", dof, n - 1)
+    us = ca.SX.sym("u_scaled", dof, n)
+    Qmid = ca.repmat(ca.DM(q0a), 1, n - 1) + ca.diag(ca.DM(q_scale)) @ qs
+    Q = ca.horzcat(ca.DM(q0a), Qmid, ca.DM(qfa))
+    U = ca.diag(ca.DM(umax)) @ us
+    if objective == "time":
+        n_h = 1 if equal_steps else n
+        hs = ca.SX.sym("h_scaled", 1, n_h)
+        H = h_ref * (ca.repmat(hs, 1, n) if equal_steps else hs)
+        f = ca.sum2(H) / t_guess
+        cost_fn = lambda hh, uu: float(np.sum(hh))  # noqa: E731
+    else:
+        hs = ca.SX(1, 0)
+        H = ca.DM(h_fixed).T
+        weight = float(duration) * float(np.mean(umax**2))
+        f = ca.sum2(H * ca.sum1(U**2)) / weight
+        cost_fn = lambda hh, uu: float(np.sum(hh * np.sum(uu**2, axis=1)))  # noqa: E731
+    R = sys.residual_matrix(Q, U, H)
+    g = ca.vec(ca.diag(ca.DM(1.0 / (h_ref * umax))) @ R)
+    x = ca.vertcat(ca.vec(qs), ca.vec(us), ca.vec(hs))
+    build_expr = time.perf_counter() - t_build
+
+    qmid0 = ((g_q[1:-1] - q0a) / q_scale).T
+    lbq = np.repeat(((lo_q - q0a) / q_scale)[:, None], n - 1, axis=1)
+    ubq = np.repeat(((hi_q - q0a) / q_scale)[:, None], n - 1, axis=1)
+    x0 = [qmid0.ravel(order="F"), (g_u / umax).T.ravel(order="F")]
+    lbx = [lbq.ravel(order="F"), -np.full(dof * n, _BOUND_SHRINK)]
+    ubx = [ubq.ravel(order="F"), np.full(dof * n, _BOUND_SHRINK)]
+    if objective == "time":
+        hs0 = h_start[:1] if equal_steps else h_start
+        x0.append(hs0 / h_ref)
+        lbx.append(np.full(len(hs0), h_lo / h_ref))
+        ubx.append(np.full(len(hs0), h_hi / h_ref))
+    xs, stats, t_nlp, t_solve = _run_ipopt(
+        x, f, g, np.concatenate(x0), np.concatenate(lbx), np.concatenate(ubx), ipopt_options
+    )
+
+    # ---- unscale
+    nq = dof * (n - 1)
+    q_opt = np.vstack([q0a, (q0a[:, None] + q_scale[:, None] * xs[:nq].reshape(dof, n - 1, order="F")).T, qfa])
+    u_opt = np.clip((umax[:, None] * xs[nq : nq + dof * n].reshape(dof, n, order="F")).T, -umax, umax)
+    if objective == "time":
+        hv = xs[nq + dof * n :] * h_ref
+        h_opt = np.full(n, hv[0]) if equal_steps else hv
+    else:
+        h_opt = h_fixed
+    return _solution(sys, q_opt, u_opt, h_opt, cost_fn(h_opt, u_opt), stats, build_expr + t_nlp, t_solve, objective)
+
+
+def _solution(sys, q, u, h, cost, stats, build_time, solve_time, objective, controls="interval") -> DMOCSolution:
+    ok = bool(np.all(np.isfinite(q)) and np.all(np.isfinite(u)) and np.all(np.isfinite(h)) and np.all(h > 0))
+    resid = float(np.max(np.abs(del_residuals(sys, q, u, h)))) if ok else float("nan")
+    return DMOCSolution(
+        total_time=float(np.sum(h)),
+        q=_frozen(q),
+        u=_frozen(u),
+        h=_frozen(h),
+        cost=float(cost),
+        converged=bool(stats.get("success", False)) and ok,
+        message=str(stats.get("return_status", "unknown")),
+        iterations=int(stats.get("iter_count", -1)),
+        solve_time=float(solve_time),
+        build_time=float(build_time),
+        max_residual=resid,
+        objective=objective,
+        controls=controls,
+    )
+
+
+# ============================================================================ along a given path (Delta)
+@lru_cache(maxsize=16)
+def _delta_mechanics(robot) -> DiscreteMechanics:
+    from .dynamics import lagrangian_symbolic
+
+    return discretize(lambda q, v: lagrangian_symbolic(robot, q, v), 3)
+
+
+def _path_coefficients(robot, q, dq, ddq):
+    """``tau = m(s) sddot + c(s) sdot^2 + g(s)`` at the nodes, from the inverse dynamics (ch. 5.1)."""
+    from .dynamics import inverse_dynamics
+
+    z = np.zeros_like(q)
+    g = inverse_dynamics(robot, q, z, z)
+    m = inverse_dynamics(robot, q, z, dq) - g
+    c = inverse_dynamics(robot, q, dq, ddq) - g
+    return m, c, g
+
+
+def _sddot_limits(m, c, g, x, tmax):
+    """Bounds ``L(s, x) <= sddot <= U(s, x)`` from ``|tau_i| <= tau_max_i`` at ``x = sdot^2``; NaN-free."""
+    lo_t = -tmax - c * x[:, None] - g
+    hi_t = tmax - c * x[:, None] - g
+    tiny = np.abs(m) < 1e-12
+    ms = np.where(tiny, 1.0, m)
+    a = lo_t / ms
+    b = hi_t / ms
+    low = np.where(tiny, -np.inf, np.minimum(a, b))
+    up = np.where(tiny, np.inf, np.maximum(a, b))
+    bad = tiny & ((lo_t > 0) | (hi_t < 0))  # a joint that the path acceleration cannot help
+    low = np.where(bad, np.inf, low)
+    up = np.where(bad, -np.inf, up)
+    return low.max(axis=1), up.min(axis=1)
+
+
+def _reachability_guess(robot, q, dq, ddq, s, tmax) -> np.ndarray:
+    """Time steps from a quick forward/backward sweep in the phase plane (warm start only).
+
+    ``x = sdot^2`` is limited by the velocity limit curve (bisection where ``L = U``), grown
+    forward with ``x_{k+1} = x_k + 2 ds U`` from rest and backward with ``x_k = x_{k+1} - 2 ds L``
+    to rest; then ``h_k = 2 ds / (sdot_k + sdot_{k+1})`` (constant path acceleration per interval).
+    """
+    m, c, g = _path_coefficients(robot, q, dq, ddq)
+    npts = len(s)
+    ds = np.diff(s)
+
+    def feasible(x):
+        lo, up = _sddot_limits(m, c, g, x, tmax)
+        return lo <= up
+
+    hi = np.full(npts, 1.0)
+    for _ in range(30):
+        f = feasible(hi)
+        if not np.any(f):
+            break
+        hi = np.where(f, hi * 2, hi)
+    lo = np.zeros(npts)
+    for _ in range(50):
+        mid = (lo + hi) / 2
+        f = feasible(mid)
+        lo = np.where(f, mid, lo)
+        hi = np.where(f, hi, mid)
+    vlc = lo
+    x = np.zeros(npts)
+    for k in range(npts - 1):
+        _, up = _sddot_limits(m[k : k + 1], c[k : k + 1], g[k : k + 1], x[k : k + 1], tmax)
+        x[k + 1] = min(vlc[k + 1], max(x[k] + 2 * ds[k] * max(up[0], 0.0), 0.0))
+    x[-1] = 0.0
+    for k in range(npts - 2, -1, -1):
+        low, _ = _sddot_limits(m[k + 1 : k + 2], c[k + 1 : k + 2], g[k + 1 : k + 2], x[k + 1 : k + 2], tmax)
+        x[k] = min(x[k], max(x[k + 1] - 2 * ds[k] * min(low[0], 0.0), 0.0))
+    x[0] = 0.0
+    v = np.sqrt(np.maximum(x, 0.0))
+    vmax = float(v.max())
+    if not np.isfinite(vmax) or vmax <= 0:
+        v = np.full(npts, 1.0)
+        v[0] = v[-1] = 0.0
+        vmax = 1.0
+    v[1:-1] = np.maximum(v[1:-1], 0.05 * vmax)
+    return 2 * ds / (v[:-1] + v[1:])
+
+
+def solve_path(
+    robot,
+    joint_path,
+    s_nodes,
+    tau_max=None,
+    h_guess=None,
+    ipopt_options: Mapping | None = None,
+    controls: str = "interval",
+) -> DMOCSolution:
+    """Time-optimal motion of the Delta robot along a given path by DMOC (§5.3.5, (5.62)-(5.67)).
+
+    The configurations are fixed, ``q_k = f(s_k)`` (joint angles on the path, (5.62)); the
+    unknowns are the torques ``u_k`` (``n x 3``, constant per interval) and the time steps ``h_k``
+    (``n``, free, positive). Equality constraints: the forced DEL equations (5.65) at the ``n - 1``
+    interior nodes and the boundary conditions (5.66), (5.67) for rest at both ends:
+    ``3 (n - 1) + 6 = 3n + 3`` equations for ``4n`` unknowns, so ``n - 3`` degrees of freedom
+    remain for the objective ``sum h`` (the problem needs ``n >= 3``). Torque bounds
+    ``|u_i| <= tau_max_i`` (5.64). The Lagrangian is
+    :func:`deltacourse.dynamics.lagrangian_symbolic`. With ``controls="node"`` there are
+    ``3 (n + 1)`` torques, the same ``3 (n + 1)`` equations and ``n`` degrees of freedom.
+
+    Scaling: the torques are optimized as ``u / tau_max``, each step as ``h_k / h_guess_k``, the
+    residual of a node is divided by ``tau_max`` times the guessed impulse ``(h_{k-1} + h_k)/2``
+    around it, the objective by the guessed total time. Warm start: ``h`` from ``h_guess`` or from
+    a quick phase-plane reachability sweep on the nodes, ``u`` from
+    :func:`discrete_inverse_dynamics`; IPOPT starts with a small barrier parameter so that it stays
+    near the warm start (from the default it can land in a slow local optimum with alternating
+    torques). Because the nodes are fixed, the gradients of ``L_d`` are exact Laurent polynomials
+    ``a/h + b + c h`` in the step; their coefficients are computed once and the NLP is built from
+    them (n = 50: about 0.03 s to build, 0.01 s to solve), checked against the full expressions.
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    joint_path : object with methods ``q(s)``, ``dq(s)``, ``ddq(s)`` returning ``(m, 3)`` arrays
+        ``f``, ``f'`` and ``f''`` of ``theta = f(s)`` (as ``CartesianPath.joint_path(robot)``).
+    s_nodes : array_like (n+1,)
+        Strictly increasing path-parameter nodes (usually equally spaced, arc length in m).
+    tau_max : float or array_like (3,), optional
+        Torque limits; default ``robot.tau_max``.
+    h_guess : array_like (n,), optional
+        Initial time steps (e.g. from the phase-plane method).
+    ipopt_options : mapping, optional
+        IPOPT options overriding :data:`DEFAULT_IPOPT_OPTIONS` (and ``mu_init = 1e-3``, which
+        keeps IPOPT near the warm start).
+    controls : {"interval", "node"}
+        The thesis' interval torques (default) or node torques with trapezoidal forces; see
+        :func:`solve_fixed_nodes` for why the latter converge better along a fixed path.
+
+    Returns
+    -------
+    DMOCSolution
+        ``q`` holds the fixed nodes; ``converged=False`` with IPOPT's status when it fails.
+
+    Raises
+    ------
+    ValueError
+        Wrong shapes, non-finite values, fewer than 3 intervals, non-increasing nodes,
+        ``tau_max <= 0``.
+    """
+    s = _finite_vector(s_nodes, "s_nodes")
+    n = len(s) - 1
+    if n < 3:
+        raise ValueError(f"s_nodes must hold at least 4 nodes (n >= 3 intervals), got {len(s)}")
+    if not np.all(np.diff(s) > 0):
+        raise ValueError("s_nodes must be strictly increasing")
+    tmax = _limit_vector(robot.tau_max if tau_max is None else tau_max, 3, "tau_max")
+    parts = []
+    for name in ("q", "dq", "ddq"):
+        fn = getattr(joint_path, name, None)
+        if not callable(fn):
+            raise ValueError(f"joint_path must provide a method {name}(s)")
+        a = np.asarray(fn(s), dtype=float)
+        if a.shape != (n + 1, 3) or not np.all(np.isfinite(a)):
+            raise ValueError(f"joint_path.{name}(s) must return finite values of shape ({n + 1}, 3), got {a.shape}")
+        parts.append(a)
+    q, dq, ddq = parts
+    sys = _delta_mechanics(robot)
+
+    if h_guess is None:
+        hg = _reachability_guess(robot, q, dq, ddq, s, tmax)
+    else:
+        hg = np.asarray(h_guess, dtype=float).ravel()
+        if hg.shape != (n,) or not (np.all(np.isfinite(hg)) and np.all(hg > 0)):
+            raise ValueError(f"h_guess must be positive and finite with shape ({n},)")
+    return solve_fixed_nodes(sys, q, tmax, hg, controls=controls, ipopt_options=ipopt_options)
+
+
+def _step_coefficients(sys: DiscreteMechanics, q: np.ndarray, hg: np.ndarray):
+    """``D1 L_d(q_k, q_{k+1}, h) = a/h + b + c h`` (and the same for ``D2 L_d``) on fixed nodes.
+
+    For a Lagrangian quadratic in the velocities, ``L = T2 + T1 - V``, the midpoint discrete
+    Lagrangian is ``L_d = T2(qbar, dq)/h + T1(qbar, dq) - h V(qbar)``, so with the nodes fixed its
+    gradients are exactly Laurent polynomials in the step. Fitting them at three steps and checking
+    at two more replaces the large symbolic expressions of the DEL equations by three numbers per
+    coordinate and interval (the NLP builds in milliseconds). Returns ``None`` when the check fails.
+    """
+    n = len(hg)
+    qa, qb = q[:-1].T, q[1:].T
+    d1, d2 = sys.D1Ld.map(n), sys.D2Ld.map(n)
+    ts = (0.5, 1.0, 2.0)
+    vals1 = [np.array(d1(qa, qb, (t * hg)[None, :])) for t in ts]  # each dof x n
+    vals2 = [np.array(d2(qa, qb, (t * hg)[None, :])) for t in ts]
+    # solve [1/h, 1, h] c = v per interval: the basis at h = t hg
+    basis = np.array([[1 / t, 1.0, t] for t in ts])  # in units of hg: a' = a/hg, c' = c hg
+    inv = np.linalg.inv(basis)
+    out = []
+    for vals in (vals1, vals2):
+        v = np.stack(vals)  # 3 x dof x n
+        cf = np.einsum("ij,jkn->ikn", inv, v)  # a', b, c' (scaled)
+        a, b, c = cf[0] * hg, cf[1], cf[2] / hg
+        out.append((a, b, c))
+    for t in (0.3, 3.0):  # check at steps not used in the fit
+        h = t * hg
+        for fn, (a, b, c) in zip((d1, d2), out):
+            ref = np.array(fn(qa, qb, h[None, :]))
+            fit = a / h + b + c * h
+            scale = np.abs(ref).max() + 1e-300
+            if not np.all(np.abs(fit - ref) <= 1e-9 * scale):
+                return None
+    return out
+
+
+def _residual_matrix_fixed(sys: DiscreteMechanics, q: np.ndarray, coef, U, H):
+    """The DMOC constraints (5.52), (5.57), (5.58) on fixed nodes from the step coefficients."""
+    (a1, b1, c1), (a2, b2, c2) = coef
+    n = H.shape[1]
+    dof = q.shape[1]
+    Hd = ca.repmat(H, dof, 1)
+    d1 = ca.DM(a1) / Hd + ca.DM(b1) + ca.DM(c1) * Hd  # D1 L_d(q_k, q_{k+1}, h_k), dof x n
+    d2 = ca.DM(a2) / Hd + ca.DM(b2) + ca.DM(c2) * Hd  # D2 L_d(q_k, q_{k+1}, h_k)
+    if U.shape[1] == n + 1:  # node controls, trapezoidal forces
+        f_minus, f_plus = Hd / 2 * U[:, :n], Hd / 2 * U[:, 1:]
+    else:
+        f_minus = f_plus = Hd / 2 * U
+    p0 = ca.DM(sys.D2L(q[0], np.zeros(dof)))
+    pn = ca.DM(sys.D2L(q[-1], np.zeros(dof)))
+    first = p0 + d1[:, 0] + f_minus[:, 0]
+    last = -pn + d2[:, n - 1] + f_plus[:, n - 1]
+    mid = d2[:, : n - 1] + f_plus[:, : n - 1] + d1[:, 1:] + f_minus[:, 1:]
+    return ca.horzcat(first, mid, last)
+
+
+def solve_fixed_nodes(
+    lagrangian,
+    q_nodes,
+    u_max,
+    h_guess,
+    u_guess=None,
+    smoothing: float = 0.0,
+    h_bounds: tuple | None = None,
+    controls: str = "interval",
+    ipopt_options: Mapping | None = None,
+) -> DMOCSolution:
+    """Minimum-time DMOC with the configurations fixed: only controls and time steps are free.
+
+    The generic core of :func:`solve_path`. Unknowns ``u_k`` (``n x dof``, ``|u_i| <= u_max_i``) and
+    ``h_k`` (``n``); constraints (5.52) at the interior nodes and (5.57), (5.58) for rest at both
+    ends, ``dof (n+1)`` equations for ``(dof+1) n`` unknowns.
+
+    Parameters
+    ----------
+    lagrangian : callable ``lagrangian(q, qdot)`` or DiscreteMechanics
+    q_nodes : array_like (n+1, dof)
+        The fixed nodes.
+    u_max : float or array_like (dof,)
+    h_guess : array_like (n,)
+        Initial time steps; they also scale the unknowns (``h_k`` is optimized as ``h_k / h_guess_k``).
+    u_guess : array_like (n, dof) (or (n+1, dof) for node controls), optional
+        Initial controls; default :func:`discrete_inverse_dynamics` at ``h_guess``, clipped.
+    smoothing : float
+        Weight of an optional penalty ``smoothing * mean(|(u_{k+1} - u_k) / u_max|^2)`` added to the
+        scaled objective ``sum h / sum h_guess``; 0 (default) is the plain time-optimal problem.
+    h_bounds : (float, float), optional
+        Bounds of every step; default ``(min(h_guess) / 100, 100 max(h_guess))``.
+    controls : {"interval", "node"}
+        ``"interval"`` (default): one control per interval with ``f^-_k = f^+_k = (h/2) u_k``
+        (5.61), as in the thesis. ``"node"``: one control per node with trapezoidal forces
+        (:func:`discrete_forces_trapezoid`); the bounds then hold at the nodes.
+    ipopt_options : mapping, optional
+
+    Notes
+    -----
+    With the configurations fixed, interval controls enter every DEL equation only through the
+    sum ``(h_{k-1} u_{k-1} + h_k u_k)/2``; the controls follow from the steps by an alternating
+    recursion, and the end condition adds ``dof`` equations on the steps. Where the torques of a
+    time-optimal motion jump (bang-bang switches) the recursion leaves an alternating
+    ("checkerboard") component in the controls that eats into the torque limits. For the Delta
+    robot (three torques, one path coordinate) it cost 1-18 % of the time at ``n = 50`` in the
+    course's measurements, depending on the path and on the parity of ``n``, and it shrinks only
+    like ``1/n``; for one degree of freedom it is harmless. Node controls have no such mode and
+    converge smoothly to the continuous optimum (from below, since the bounds hold only at the
+    nodes).
+
+    Returns
+    -------
+    DMOCSolution
+        ``cost`` is ``sum h`` (without the smoothing penalty).
+
+    Examples
+    --------
+    The double integrator on ten equally spaced nodes: the optimum is bang-bang, 2 s.
+
+    >>> q = np.linspace(0.0, 1.0, 11)[:, None]
+    >>> sol = solve_fixed_nodes(lambda q, v: 0.5 * v[0] ** 2, q, 1.0, np.full(10, 0.2))
+    >>> sol.converged, round(sol.total_time, 6)
+    (True, 2.0)
+    """
+    qa = np.asarray(q_nodes, dtype=float)
+    if qa.ndim != 2 or qa.shape[0] < 3 or not np.all(np.isfinite(qa)):
+        raise ValueError(f"q_nodes must be finite with shape (n+1, dof), n >= 2, got {np.shape(q_nodes)}")
+    n, dof = qa.shape[0] - 1, qa.shape[1]
+    sys = _mechanics(lagrangian, dof)
+    tmax = _limit_vector(u_max, dof, "u_max")
+    hg = np.asarray(h_guess, dtype=float).ravel()
+    if hg.shape != (n,) or not (np.all(np.isfinite(hg)) and np.all(hg > 0)):
+        raise ValueError(f"h_guess must be positive and finite with shape ({n},)")
+    if controls not in ("interval", "node"):
+        raise ValueError(f"controls must be 'interval' or 'node', got {controls!r}")
+    nu = n if controls == "interval" else n + 1
+    if u_guess is None:
+        ug = discrete_inverse_dynamics(sys, qa, hg, controls=controls)
+    else:
+        ug = np.asarray(u_guess, dtype=float)
+        if ug.shape != (nu, dof) or not np.all(np.isfinite(ug)):
+            raise ValueError(f"u_guess must be finite with shape ({nu}, {dof})")
+    ug = np.clip(ug, -tmax, tmax)
+    if not (np.isfinite(smoothing) and smoothing >= 0):
+        raise ValueError(f"smoothing must be a non-negative number, got {smoothing!r}")
+    t_guess = float(hg.sum())
+    if h_bounds is None:
+        h_lo, h_hi = 1e-2 * float(hg.min()), 1e2 * float(hg.max())
+    else:
+        h_lo, h_hi = (float(v) for v in h_bounds)
+        if not (np.isfinite(h_lo) and np.isfinite(h_hi) and 0 < h_lo < h_hi):
+            raise ValueError(f"h_bounds must satisfy 0 < lower < upper < inf, got {h_bounds!r}")
+
+    t_build = time.perf_counter()
+    us = ca.SX.sym("u_scaled", dof, nu)
+    hs = ca.SX.sym("h_scaled", 1, n)
+    U = ca.diag(ca.DM(tmax)) @ us
+    H = hs * ca.DM(hg).T
+    coef = _step_coefficients(sys, qa, hg)
+    if coef is None:  # a Lagrangian that is not quadratic in the velocities: full expressions
+        R = sys.residual_matrix(ca.DM(qa.T), U, H)
+    else:
+        R = _residual_matrix_fixed(sys, qa, coef, U, H)
+    impulse = np.concatenate([[hg[0] / 2], (hg[:-1] + hg[1:]) / 2, [hg[-1] / 2]])  # (n+1,)
+    wscale = 1.0 / (tmax[:, None] * impulse[None, :])
+    g = ca.vec(R * ca.DM(wscale))
+    f = ca.sum2(H) / t_guess
+    if smoothing > 0:
+        du = us[:, 1:] - us[:, :-1]
+        f = f + smoothing * ca.sumsqr(du) / (dof * (nu - 1))
+    x = ca.vertcat(ca.vec(us), ca.vec(hs))
+    build_expr = time.perf_counter() - t_build
+
+    x0 = np.concatenate([(ug / tmax).T.ravel(order="F"), np.clip(np.ones(n), h_lo / hg, h_hi / hg)])
+    lbx = np.concatenate([-np.full(dof * nu, _BOUND_SHRINK), h_lo / hg])
+    ubx = np.concatenate([np.full(dof * nu, _BOUND_SHRINK), h_hi / hg])
+    if ipopt_options is not None and not isinstance(ipopt_options, Mapping):
+        raise ValueError(f"ipopt_options must be a mapping, got {ipopt_options!r}")
+    opts = {"mu_init": 1e-3}  # a good warm start: do not let the barrier push it to the centre
+    opts.update(dict(ipopt_options or {}))
+    xs, stats, t_nlp, t_solve = _run_ipopt(x, f, g, x0, lbx, ubx, opts)
+    u_opt = np.clip((tmax[:, None] * xs[: dof * nu].reshape(dof, nu, order="F")).T, -tmax, tmax)
+    h_opt = xs[dof * nu :] * hg
+    return _solution(
+        sys, qa, u_opt, h_opt, float(np.sum(h_opt)), stats, build_expr + t_nlp, t_solve, "time", controls
+    )

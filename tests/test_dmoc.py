@@ -1,0 +1,469 @@
+"""Tests of deltacourse.dmoc: the discrete mechanics and its optimal control (thesis §5.3).
+
+Textbook systems with closed-form answers first, then the Delta robot along a given path.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from deltacourse import DeltaRobot
+from deltacourse import dmoc
+from deltacourse.dmoc import (
+    DMOCSolution,
+    del_residual,
+    del_residuals,
+    discrete_inverse_dynamics,
+    discrete_lagrangian,
+    discretize,
+    end_residual,
+    integrate_del,
+    node_velocities,
+    solve_fixed_nodes,
+    solve_path,
+    solve_rest_to_rest,
+    start_residual,
+)
+from deltacourse.dynamics import inverse_dynamics
+
+
+# ---------------------------------------------------------------------------- systems
+def double_integrator(m: float):
+    return lambda q, v: 0.5 * m * v[0] ** 2
+
+
+def oscillator(omega: float):
+    return lambda q, v: 0.5 * v[0] ** 2 - 0.5 * omega**2 * q[0] ** 2
+
+
+def pendulum(q, v):  # unit mass and length, q measured from the hanging position
+    return 0.5 * v[0] ** 2 + 9.81 * ca.cos(q[0])
+
+
+M1 = M2 = 1.0
+L1 = L2 = 0.5
+
+
+def two_link_arm(q, v):
+    """Planar arm in a vertical plane, point masses at the ends of both links."""
+    c1, s1 = ca.cos(q[0]), ca.sin(q[0])
+    c12, s12 = ca.cos(q[0] + q[1]), ca.sin(q[0] + q[1])
+    v1 = L1 * v[0] * ca.vertcat(c1, s1)
+    v2 = v1 + L2 * (v[0] + v[1]) * ca.vertcat(c12, s12)
+    kinetic = 0.5 * M1 * ca.dot(v1, v1) + 0.5 * M2 * ca.dot(v2, v2)
+    potential = 9.81 * (-M1 * L1 * c1 - M2 * (L1 * c1 + L2 * c12))
+    return kinetic - potential
+
+
+# ---------------------------------------------------------------------------- the discretization
+def test_discrete_lagrangian_is_the_midpoint_rule():
+    lag = oscillator(2.0)
+    sys = discretize(lag, 1)
+    qa, qb, h = 0.3, 0.5, 0.1
+    mid, vel = (qa + qb) / 2, (qb - qa) / h
+    expected = h * (0.5 * vel**2 - 0.5 * 4.0 * mid**2)
+    assert float(sys.Ld(qa, qb, h)) == pytest.approx(expected, rel=1e-14)
+    assert float(discrete_lagrangian(lambda q, v: 0.5 * v**2 - 2.0 * q**2, qa, qb, h)) == pytest.approx(expected)
+    eps = 1e-6  # the symbolic gradients against central differences
+    d1 = (float(sys.Ld(qa + eps, qb, h)) - float(sys.Ld(qa - eps, qb, h))) / (2 * eps)
+    d2 = (float(sys.Ld(qa, qb + eps, h)) - float(sys.Ld(qa, qb - eps, h))) / (2 * eps)
+    assert float(sys.D1Ld(qa, qb, h)) == pytest.approx(d1, rel=1e-8)
+    assert float(sys.D2Ld(qa, qb, h)) == pytest.approx(d2, rel=1e-8)
+
+
+def test_del_equations_of_the_double_integrator_in_closed_form():
+    m, h = 2.0, 0.1
+    lag = double_integrator(m)
+    rng = np.random.default_rng(1)
+    qp, q, qn, ua, ub = rng.normal(size=5)
+    r = del_residual(lag, [qp], [q], [qn], h, h, [ua], [ub])
+    assert r[0] == pytest.approx(m * (2 * q - qp - qn) / h + h / 2 * (ua + ub), rel=1e-12)
+    # boundary conditions (5.57), (5.58): momentum m (q1 - q0)/h - h u0/2 = 0 at rest, etc.
+    assert start_residual(lag, [qp], [q], h, [ua])[0] == pytest.approx(-m * (q - qp) / h + h / 2 * ua)
+    assert end_residual(lag, [qp], [q], h, [ub])[0] == pytest.approx(m * (q - qp) / h + h / 2 * ub)
+    # a symbolic call returns a CasADi expression
+    x = ca.SX.sym("x")
+    assert isinstance(del_residual(lag, [0.0], x, [1.0], h, h, [0.0], [0.0]), ca.SX)
+
+
+def test_non_scalar_or_bad_lagrangian_is_rejected():
+    with pytest.raises(ValueError, match="scalar"):
+        discretize(lambda q, v: ca.vertcat(v[0], v[0]), 1)
+    with pytest.raises(ValueError, match="callable"):
+        discretize("not a function", 1)
+    with pytest.raises(ValueError, match="dof"):
+        discretize(double_integrator(1.0), 0)
+
+
+# ---------------------------------------------------------------------------- variational integrator
+def _observed_order(errors, steps):
+    return float(np.log(errors[0] / errors[1]) / np.log(steps[0] / steps[1]))
+
+
+def test_integrate_del_is_second_order_for_the_harmonic_oscillator():
+    omega, t_end = 2.0, 3.0
+    errors, steps = [], [0.02, 0.01]
+    for h in steps:
+        n = int(round(t_end / h))
+        q = integrate_del(oscillator(omega), [1.0], [np.cos(omega * h)], h, n)
+        t = h * np.arange(n + 1)
+        errors.append(np.max(np.abs(q[:, 0] - np.cos(omega * t))))
+    assert 1.8 <= _observed_order(errors, steps) <= 2.2
+    assert errors[1] < 1e-3
+
+
+def test_integrate_del_is_second_order_with_forcing():
+    # qddot + w^2 q = F cos(W t), q(0) = 1, qdot(0) = 0; u_k held constant on each interval
+    w, big_w, f, t_end = 2.0, 3.0, 1.5, 3.0
+    a = f / (w**2 - big_w**2)
+
+    def exact(t):
+        return (1 - a) * np.cos(w * t) + a * np.cos(big_w * t)
+
+    errors, steps = [], [0.02, 0.01]
+    for h in steps:
+        n = int(round(t_end / h))
+        u = f * np.cos(big_w * h * (np.arange(n) + 0.5))[:, None]
+        q = integrate_del(oscillator(w), [1.0], [exact(h)], h, n, forces=u)
+        errors.append(np.max(np.abs(q[:, 0] - exact(h * np.arange(n + 1)))))
+    assert 1.8 <= _observed_order(errors, steps) <= 2.2
+
+
+def test_node_velocities_from_the_legendre_transform():
+    # double integrator with u = 1 from rest: q = t^2/2 exactly, velocities t at the nodes
+    h, n = 0.1, 6
+    t = h * np.arange(n + 1)
+    q = (t**2 / 2)[:, None]
+    v = node_velocities(double_integrator(1.0), q, np.ones((n, 1)), h)
+    assert np.allclose(v[:, 0], t, atol=1e-12)
+
+
+# ---------------------------------------------------------------------------- rest to rest, textbook optima
+M, D, UMAX = 2.0, 0.5, 3.0
+T_STAR = 2 * np.sqrt(M * D / UMAX)  # bang-bang minimum time
+
+
+def test_min_time_double_integrator_even_n_is_exact():
+    # midpoint DEL + constant controls integrate the double integrator exactly; with n even the
+    # switch of the bang-bang optimum falls on a node, so the discrete optimum is T* itself
+    sol = solve_rest_to_rest(double_integrator(M), [0.0], [D], 40, UMAX)
+    assert isinstance(sol, DMOCSolution)
+    assert sol.converged and sol.message == "Solve_Succeeded"
+    assert abs(sol.total_time - T_STAR) / T_STAR < 1e-6
+    assert np.allclose(sol.u[:20, 0], UMAX, rtol=1e-6) and np.allclose(sol.u[20:, 0], -UMAX, rtol=1e-6)
+    assert np.allclose(sol.h, sol.h[0])  # equal steps
+    assert sol.q.shape == (41, 1) and sol.u.shape == (40, 1) and sol.h.shape == (40,)
+    assert sol.max_residual < 1e-10 and sol.cost == pytest.approx(sol.total_time)
+    assert sol.iterations > 0 and sol.solve_time > 0 and sol.build_time > 0
+    assert sol.t[-1] == pytest.approx(sol.total_time)
+
+
+def test_min_time_double_integrator_odd_n_converges_with_order_two():
+    # with n odd the switch lies inside an interval: measured error ~ 1/(2 n^2)
+    errs = []
+    for n in (21, 41):
+        sol = solve_rest_to_rest(double_integrator(M), [0.0], [D], n, UMAX)
+        assert sol.converged
+        errs.append((sol.total_time - T_STAR) / T_STAR)
+    assert errs[0] > errs[1] > 0
+    assert 1.8 <= _observed_order(errs, [1 / 21, 1 / 41]) <= 2.2
+    assert errs[1] < 1e-3
+
+
+def test_min_effort_double_integrator():
+    # continuous optimum: u linear in t, cost 12 m^2 d^2 / T^3; discrete (measured, exact):
+    # cost * n^2 / (n^2 - 1), controls within O(1/n^2) of the linear law at the interval midpoints
+    duration = 1.5
+    j_star = 12 * M**2 * D**2 / duration**3
+    errs_u = []
+    for n in (10, 20):
+        sol = solve_rest_to_rest(double_integrator(M), [0.0], [D], n, 100.0, objective="effort", duration=duration)
+        assert sol.converged and sol.objective == "effort"
+        rel = (sol.cost - j_star) / j_star
+        assert rel == pytest.approx(1 / (n**2 - 1), rel=1e-6)
+        assert np.allclose(sol.h, duration / n) and sol.total_time == pytest.approx(duration)
+        tm = (np.arange(n) + 0.5) * duration / n
+        u_star = 6 * M * D / duration**2 * (1 - 2 * tm / duration)
+        errs_u.append(np.max(np.abs(sol.u[:, 0] - u_star)))
+    assert 1.8 <= _observed_order(errs_u, [1 / 10, 1 / 20]) <= 2.2
+
+
+def test_two_link_arm_min_time():
+    umax = np.array([20.0, 10.0])
+    sol = solve_rest_to_rest(two_link_arm, [0.0, 0.0], [1.0, 0.5], 20, umax)
+    assert sol.converged
+    assert np.all(np.abs(sol.u) <= umax + 1e-9)
+    assert np.max(np.abs(del_residuals(two_link_arm, sol.q, sol.u, sol.h))) <= 1e-8
+    assert np.allclose(sol.q[0], [0.0, 0.0]) and np.allclose(sol.q[-1], [1.0, 0.5])
+    saturated = np.any(np.abs(sol.u) >= umax * (1 - 1e-6), axis=1)
+    assert saturated.mean() >= 0.8  # bang-bang: some joint at its limit in most intervals
+    assert 0.40 < sol.total_time < 0.50  # measured 0.4482 s (n = 20)
+    # free per-interval steps can only do better (measured 0.4444 s)
+    free = solve_rest_to_rest(two_link_arm, [0.0, 0.0], [1.0, 0.5], 20, umax, equal_steps=False)
+    assert free.converged and free.total_time <= sol.total_time + 1e-9
+    assert free.max_residual <= 1e-8
+
+
+def test_two_link_arm_min_effort_and_node_bounds():
+    umax = np.array([20.0, 10.0])
+    q_hi = np.array([1.2, 0.55])
+    sol = solve_rest_to_rest(
+        two_link_arm, [0.0, 0.0], [1.0, 0.5], 16, umax, objective="effort", duration=1.0, q_bounds=(-1.0, q_hi)
+    )
+    assert sol.converged
+    assert sol.max_residual <= 1e-8
+    assert np.all(sol.q[1:-1] <= q_hi + 1e-8)
+    assert np.all(np.abs(sol.u) <= umax + 1e-9)
+    assert sol.cost == pytest.approx(float(np.sum(sol.h * np.sum(sol.u**2, axis=1))))
+
+
+def test_warm_start_from_a_solution():
+    sol = solve_rest_to_rest(two_link_arm, [0.0, 0.0], [1.0, 0.5], 12, [20.0, 10.0])
+    again = solve_rest_to_rest(two_link_arm, [0.0, 0.0], [1.0, 0.5], 12, [20.0, 10.0], initial_guess=sol)
+    assert again.converged
+    assert again.total_time == pytest.approx(sol.total_time, rel=1e-7)
+    assert again.iterations <= sol.iterations
+
+
+def test_iteration_limit_reports_failure_without_raising():
+    sol = solve_rest_to_rest(pendulum, [0.0], [1.0], 10, 12.0, ipopt_options={"max_iter": 2})
+    assert sol.converged is False
+    assert sol.message == "Maximum_Iterations_Exceeded"
+    assert sol.iterations == 2
+
+
+def test_impossible_problem_reports_failure():
+    # holding the pendulum horizontal needs 9.81 N m; 1 N m cannot, and 0.2 s is far too short to swing
+    sol = solve_rest_to_rest(pendulum, [np.pi / 2], [np.pi / 2], 10, 1.0, objective="effort", duration=0.2)
+    assert sol.converged is False
+    assert sol.message and sol.message != "Solve_Succeeded"
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(q0=[0.0], qf=[np.nan]), "non-finite"),
+        (dict(q0=[0.0], qf=[1.0, 2.0]), "shape"),
+        (dict(n=1), "n must"),
+        (dict(n=2.5), "n must"),
+        (dict(u_max=0.0), "u_max"),
+        (dict(u_max=-1.0), "u_max"),
+        (dict(u_max=[1.0, 2.0]), "u_max"),
+        (dict(u_max=np.inf), "u_max"),
+        (dict(objective="energy"), "objective"),
+        (dict(objective="effort"), "duration"),
+        (dict(objective="effort", duration=-1.0), "duration"),
+        (dict(duration=1.0), "duration"),
+        (dict(qf=[0.0]), "coincide"),
+        (dict(h_bounds=(0.1, 0.01)), "h_bounds"),
+        (dict(q_bounds=(1.0, 0.0)), "q_bounds"),
+        (dict(initial_guess={"q": np.zeros((3, 1))}), "initial_guess"),
+    ],
+)
+def test_bad_input_raises(kwargs, match):
+    args = dict(lagrangian=double_integrator(1.0), q0=[0.0], qf=[1.0], n=6, u_max=1.0)
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        solve_rest_to_rest(**args)
+
+
+def test_fixed_nodes_double_integrator_and_non_quadratic_lagrangian():
+    q = np.linspace(0.0, 1.0, 11)[:, None]
+    for controls in ("interval", "node"):
+        sol = solve_fixed_nodes(double_integrator(1.0), q, 1.0, np.full(10, 0.2), controls=controls)
+        assert sol.converged and sol.controls == controls
+        assert sol.total_time == pytest.approx(2.0, rel=1e-6)
+    # a Lagrangian that is not quadratic in the velocity takes the full symbolic route
+    def relativistic(q, v):
+        return -ca.sqrt(1 - v[0] ** 2)
+
+    sys = discretize(relativistic, 1)
+    assert dmoc._step_coefficients(sys, q * 0.1, np.full(10, 0.5)) is None
+    sol = solve_fixed_nodes(sys, q * 0.1, 1.0, np.full(10, 0.5))
+    assert sol.converged and sol.max_residual < 1e-8
+
+
+# ---------------------------------------------------------------------------- the Delta robot
+ROBOT = DeltaRobot()
+
+
+class LinePath:
+    """A straight Cartesian segment in joint space, with analytic f' and f'' (built for the tests)."""
+
+    def __init__(self, robot, a, b):
+        self.robot = robot
+        self.a, self.b = np.asarray(a, float), np.asarray(b, float)
+        self.length = float(np.linalg.norm(self.b - self.a))
+        self.e = (self.b - self.a) / self.length
+
+    def q(self, s):
+        return self.robot.ik(self.a + np.outer(s, self.e))
+
+    def dq(self, s):
+        th = self.q(s)
+        rhs = np.broadcast_to(self.e, th.shape)[..., None]
+        return np.linalg.solve(self.robot.jacobian(th), rhs)[..., 0]
+
+    def ddq(self, s):  # 0 = c'' = J f'' + Jdot f'
+        th, d = self.q(s), self.dq(s)
+        ks = self.robot.kinematics_state(th, d)
+        return -np.linalg.solve(ks["J"], ks["Jdot_thetadot"][..., None])[..., 0]
+
+
+LINE = LinePath(ROBOT, [-0.05, 0.0, -0.40], [0.05, 0.0, -0.40])  # 0.1 m
+
+
+def test_line_path_derivatives():
+    s, eps = np.linspace(0.01, 0.09, 5), 1e-6
+    assert np.allclose((LINE.q(s + eps) - LINE.q(s - eps)) / (2 * eps), LINE.dq(s), atol=1e-8)
+    assert np.allclose((LINE.dq(s + eps) - LINE.dq(s - eps)) / (2 * eps), LINE.ddq(s), atol=1e-7)
+
+
+@pytest.mark.parametrize("controls", ["interval", "node"])
+def test_solve_path_on_a_straight_segment(controls):
+    n = 30
+    s = np.linspace(0.0, LINE.length, n + 1)
+    sol = solve_path(ROBOT, LINE, s, controls=controls)
+    assert sol.converged, sol.message
+    assert np.allclose(sol.q, LINE.q(s))
+    assert sol.u.shape == ((n, 3) if controls == "interval" else (n + 1, 3))
+    assert np.all(np.abs(sol.u) <= ROBOT.tau_max + 1e-6)
+    assert np.all(sol.h > 0)
+    sys = dmoc._delta_mechanics(ROBOT)
+    assert np.max(np.abs(del_residuals(sys, sol.q, sol.u, sol.h))) <= 1e-8
+    # 0.1 m in a few hundredths of a second (measured: 0.0356 s, node 0.0356 s)
+    assert 0.02 < sol.total_time < 0.06
+    saturated = np.any(np.abs(sol.u) >= ROBOT.tau_max * (1 - 1e-6), axis=1)
+    assert saturated.mean() >= 0.8
+
+
+def test_node_controls_are_not_slower_along_a_path():
+    # interval controls pick up an alternating mode that wastes torque (see solve_fixed_nodes)
+    line = LinePath(ROBOT, [0.02, 0.01, -0.40], [0.03, 0.02, -0.41])
+    s = np.linspace(0.0, line.length, 26)
+    t_int = solve_path(ROBOT, line, s).total_time
+    t_node = solve_path(ROBOT, line, s, controls="node").total_time
+    assert t_node <= t_int  # measured 0.01561 s against 0.01816 s (n = 25)
+
+
+def test_solve_path_with_cartesian_path_and_h_guess():
+    paths = pytest.importorskip("deltacourse.paths")
+    path = paths.CartesianPath.from_waypoints([[-0.05, 0.0, -0.40], [0.05, 0.0, -0.40]])
+    jp = path.joint_path(ROBOT)
+    s = np.linspace(0.0, path.length, 31)
+    ref = solve_path(ROBOT, LINE, s)
+    sol = solve_path(ROBOT, jp, s, h_guess=ref.h * 1.3)
+    assert sol.converged
+    assert sol.total_time == pytest.approx(ref.total_time, rel=1e-6)
+
+
+def test_solve_path_infeasible_torque_limit():
+    s = np.linspace(0.0, LINE.length, 11)
+    sol = solve_path(ROBOT, LINE, s, tau_max=0.5)  # too weak to hold the plate against gravity
+    assert sol.converged is False and sol.message != "Solve_Succeeded"
+
+
+@pytest.mark.parametrize(
+    "s_nodes, kwargs, match",
+    [
+        (np.linspace(0, 0.1, 3), {}, "at least 4"),
+        (np.array([0.0, 0.02, 0.01, 0.1]), {}, "increasing"),
+        (np.array([0.0, 0.02, np.nan, 0.1]), {}, "non-finite"),
+        (np.linspace(0, 0.1, 11), {"tau_max": 0.0}, "tau_max"),
+        (np.linspace(0, 0.1, 11), {"h_guess": np.ones(3)}, "h_guess"),
+        (np.linspace(0, 0.1, 11), {"controls": "edges"}, "controls"),
+    ],
+)
+def test_solve_path_bad_input(s_nodes, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        solve_path(ROBOT, LINE, s_nodes, **kwargs)
+
+
+def test_solve_path_rejects_a_path_without_derivatives():
+    class NoDerivatives:
+        def q(self, s):
+            return LINE.q(s)
+
+    with pytest.raises(ValueError, match="dq"):
+        solve_path(ROBOT, NoDerivatives(), np.linspace(0, 0.1, 11))
+
+
+# a slow, smooth rest-to-rest motion of the Delta in joint space (quintic time law)
+TH_A, TH_B, T_MOVE = np.array([0.1, 0.4, 0.25]), np.array([0.5, 0.2, 0.6]), 0.5
+
+
+def _quintic(t):
+    x = t / T_MOVE
+    sig = 10 * x**3 - 15 * x**4 + 6 * x**5
+    dsig = (30 * x**2 - 60 * x**3 + 30 * x**4) / T_MOVE
+    ddsig = (60 * x - 180 * x**2 + 120 * x**3) / T_MOVE**2
+    d = TH_B - TH_A
+    return TH_A + np.outer(sig, d), np.outer(dsig, d), np.outer(ddsig, d)
+
+
+def test_delta_del_residual_of_a_smooth_motion_is_second_order():
+    # insert the continuous inverse-dynamics torques: (residual at node k) / h = O(h^2)
+    sys = dmoc._delta_mechanics(ROBOT)
+    errs, steps = [], []
+    for n in (40, 80):
+        h = T_MOVE / n
+        t = np.linspace(0.0, T_MOVE, n + 1)
+        q, dq, ddq = _quintic(t)
+        tau = inverse_dynamics(ROBOT, q, dq, ddq)
+        r = del_residuals(sys, q, tau, h)  # node torques: r_k = DEL + h tau(t_k)
+        errs.append(np.max(np.abs(r[1:-1])) / h)
+        steps.append(h)
+    assert 1.7 <= _observed_order(errs, steps) <= 2.3  # measured 1.91
+    assert errs[1] < 1e-3  # N m
+
+
+def test_delta_discrete_torques_converge_to_the_inverse_dynamics():
+    sys = dmoc._delta_mechanics(ROBOT)
+    e_node, e_avg, e_int, steps = [], [], [], []
+    for n in (40, 80):
+        h = T_MOVE / n
+        t = np.linspace(0.0, T_MOVE, n + 1)
+        q, dq, ddq = _quintic(t)
+        tau_nodes = inverse_dynamics(ROBOT, q, dq, ddq)
+        tm = (t[:-1] + t[1:]) / 2
+        tau_mid = inverse_dynamics(ROBOT, *_quintic(tm))
+        u_node = discrete_inverse_dynamics(sys, q, h, controls="node")
+        u_int = discrete_inverse_dynamics(sys, q, h)
+        e_node.append(np.max(np.abs(u_node[1:-1] - tau_nodes[1:-1])))
+        e_avg.append(np.max(np.abs((u_int[:-1] + u_int[1:]) / 2 - tau_nodes[1:-1])))
+        e_int.append(np.max(np.abs(u_int - tau_mid)))
+        steps.append(h)
+    # node controls and node averages of interval controls: order 2 (measured 1.91 and 1.91)
+    assert 1.7 <= _observed_order(e_node, steps) <= 2.3
+    assert 1.7 <= _observed_order(e_avg, steps) <= 2.3
+    # the interval controls themselves carry an alternating error of first order (measured 1.03)
+    assert 0.8 <= _observed_order(e_int, steps) <= 1.2
+    assert e_int[1] < 0.01
+
+
+def test_step_coefficients_are_exact_for_the_delta():
+    # the fast fixed-node constraints equal the full symbolic ones
+    sys = dmoc._delta_mechanics(ROBOT)
+    s = np.linspace(0.0, LINE.length, 9)
+    q = LINE.q(s)
+    hg = np.full(8, 0.004)
+    coef = dmoc._step_coefficients(sys, q, hg)
+    assert coef is not None
+    rng = np.random.default_rng(0)
+    h = hg * rng.uniform(0.2, 5.0, size=8)
+    u = rng.uniform(-30, 30, size=(8, 3))
+    fast = np.array(dmoc._residual_matrix_fixed(sys, q, coef, ca.DM(u.T), ca.DM(h).T)).T
+    assert np.allclose(fast, del_residuals(sys, q, u, h), rtol=1e-10, atol=1e-12)
+
+
+def test_spiral_of_the_course_takes_about_a_fifth_of_a_second():
+    examples = pytest.importorskip("deltacourse.examples")
+    if not hasattr(examples, "spiral_path"):
+        pytest.skip("examples.spiral_path not available")
+    path = examples.spiral_path()
+    s = np.linspace(0.0, path.length, 51)
+    sol = solve_path(ROBOT, path.joint_path(ROBOT), s, controls="node")
+    assert sol.converged
+    assert 0.16 < sol.total_time < 0.21  # measured 0.1819 s; phase-plane 0.1934 s at N = 50
