@@ -1,0 +1,141 @@
+"""Benchmark of the trajectory-optimization methods of chapter 5 against toppra, measured in one run.
+
+For both examples of the thesis (the spiral and the 3-D helix, :mod:`deltacourse.examples`) and
+several grid sizes, every method's traversal time and wall time are printed beside toppra's on the
+same grid (toppra: reachability analysis, ``Interpolation`` discretization, the same joint path, the
+same inverse dynamics and torque limits). Ratios > 1 mean slower (in traversal time: a worse
+trajectory; in wall time: a slower computation).
+
+Targets: ``phase_plane`` at n = 1000 within 3x toppra's wall time; ``dp_path`` 200 x 200 under 1 s.
+
+Run:  python benchmarks/trajectory.py [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import time
+
+import numpy as np
+
+from deltacourse import DeltaRobot, examples
+from deltacourse.trajectory import dmoc, dp_joint, dp_path, evaluate_dense, phase_plane, select_reference_joint
+
+
+def toppra_solver(robot: DeltaRobot, jp):
+    """A function n -> (traversal time, wall time) solving the same problem with toppra."""
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+
+    class WrappedPath(ta.interpolator.AbstractGeometricPath):
+        """The course's JointPath as a toppra path (q, q', q'' by arc length); one evaluation per grid."""
+
+        def __init__(self):
+            self._cache = (None, None)
+
+        def __call__(self, s, order=0):
+            s = np.atleast_1d(np.asarray(s, dtype=float))
+            key = s.tobytes()
+            if self._cache[0] != key:
+                self._cache = (key, jp.derivatives(s))
+            return self._cache[1][order]
+
+        @property
+        def dof(self):
+            return 3
+
+        @property
+        def path_interval(self):
+            return np.array([0.0, jp.length])
+
+    def solve(n: int):
+        t0 = time.perf_counter()
+        torque = constraint.JointTorqueConstraint(
+            lambda q, qd, qdd: robot.inverse_dynamics(q, qd, qdd),
+            np.array([[-robot.tau_max, robot.tau_max]] * 3),
+            np.zeros(3),
+            discretization_scheme=constraint.DiscretizationType.Interpolation,
+        )
+        grid = np.linspace(0.0, jp.length, n + 1)
+        inst = algo.TOPPRA([torque], WrappedPath(), gridpoints=grid, parametrizer="ParametrizeConstAccel")
+        _, sd, _ = inst.compute_parameterization(0.0, 0.0)
+        wall = time.perf_counter() - t0
+        return float(np.sum(2 * np.diff(grid) / (sd[:-1] + sd[1:]))), wall, float(np.max(sd))
+
+    return solve
+
+
+def timed(fn, *args, **kw):
+    t0 = time.perf_counter()
+    out = fn(*args, **kw)
+    return out, time.perf_counter() - t0
+
+
+def main(quick: bool = False) -> None:
+    robot = DeltaRobot()
+    pp_sizes = [50, 100, 200] if quick else [50, 100, 200, 1000]
+    dp_sizes = [50, 100] if quick else [50, 100, 200]
+    rows = []
+    for name, path, n_thesis in [("spiral", examples.spiral_path(), 50), ("helix", examples.path2(), 80)]:
+        jp = path.joint_path(robot)
+        ref = toppra_solver(robot, jp)
+        cache = {}
+
+        def reference(n):
+            if n not in cache:
+                cache[n] = ref(n)
+            return cache[n]
+
+        def add(method, grid, n, traj, wall):
+            t_ref, w_ref, _ = reference(n)
+            dense = evaluate_dense(robot, jp, traj)
+            rows.append(
+                (name, method, grid, traj.total_time, traj.total_time / t_ref, float(np.max(traj.sdot)),
+                 dense["overshoot"], wall, wall / w_ref, t_ref, w_ref)
+            )
+
+        for n in sorted(set(pp_sizes + [n_thesis])):
+            traj, wall = timed(phase_plane, robot, jp, n=n)
+            add("phase-plane", f"n={n}", n, traj, wall)
+        for n in sorted(set(dp_sizes + [n_thesis])):
+            traj, wall = timed(dp_path, robot, jp, n_s=n, n_v=n)
+            add("dp-path", f"{n}x{n}", n, traj, wall)
+        for n in sorted(set(dp_sizes[:2] + [n_thesis])):
+            joint, _ = select_reference_joint(robot, jp, n)
+            traj, wall = timed(dp_joint, robot, jp, n_s=n, n_v=n)
+            add(f"dp-joint (ref {joint})", f"{n}x{n}", n, traj, wall)
+            best, wall = timed(dp_joint, robot, jp, n_s=n, n_v=n, reference="all")
+            add(f"dp-joint best ({best.reference})", f"{n}x{n}", n, best, wall)
+        try:
+            traj, wall = timed(dmoc, robot, jp, n=n_thesis)
+            add("dmoc" + ("" if traj.converged else " (not converged)"), f"n={n_thesis}", n_thesis, traj, wall)
+        except ImportError as err:  # deltacourse.dmoc not available
+            print(f"dmoc skipped: {err}")
+
+    header = ("path", "method", "grid", "time [s]", "/toppra", "peak sdot", "overshoot", "wall [s]", "/toppra",
+              "toppra time", "toppra wall")
+    widths = (7, 22, 9, 9, 8, 9, 9, 9, 8, 11, 11)
+    print(" ".join(h.ljust(w) for h, w in zip(header, widths)))
+    for r in rows:
+        cells = (r[0], r[1], r[2], f"{r[3]:.4f}", f"{r[4]:.4f}", f"{r[5]:.2f}", f"{r[6]:.4f}", f"{r[7]:.3f}",
+                 f"{r[8]:.2f}", f"{r[9]:.4f}", f"{r[10]:.3f}")
+        print(" ".join(c.ljust(w) for c, w in zip(cells, widths)))
+
+    print()
+    for r in rows:
+        if r[1] == "phase-plane" and r[2] == "n=1000":
+            verdict = "ok" if r[8] <= 3.0 else "MISSED"
+            print(f"target {r[0]}: phase_plane n=1000 wall {r[7]:.3f} s = {r[8]:.2f} x toppra (<= 3): {verdict}")
+        if r[1] == "dp-path" and r[2] == "200x200":
+            verdict = "ok" if r[7] < 1.0 else "MISSED"
+            print(f"target {r[0]}: dp_path 200x200 wall {r[7]:.3f} s (< 1 s): {verdict}")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller grids only")
+    main(parser.parse_args().quick)

@@ -1,0 +1,312 @@
+"""Tests of deltacourse.trajectory against an independent solver (toppra) and against the model itself.
+
+toppra (Pham & Pham's reachability analysis) is used here only, never by the package. It is given the
+same joint path q = f(s) (a wrapper around JointPath, so it sees exactly the same arc-length
+parameterization), the robot's inverse dynamics and the same torque limits; its ``Interpolation``
+discretization enforces the limits at both ends of every interval with constant sddot, like the
+course's methods (its default ``Collocation`` would let torques exceed the limits between nodes).
+"""
+
+import logging
+
+import numpy as np
+import pytest
+
+from deltacourse import DeltaRobot, UnreachableError, examples
+from deltacourse.paths import CartesianPath
+from deltacourse.trajectory import (
+    acceleration_bounds,
+    dmoc,
+    dp_joint,
+    dp_path,
+    evaluate_dense,
+    path_dynamics,
+    phase_plane,
+    select_reference_joint,
+    velocity_limit_curve,
+)
+
+ROBOT = DeltaRobot()
+TAU = ROBOT.tau_max
+
+
+# ---------------------------------------------------------------------- the independent reference
+def toppra_time(jp, n: int, tau_max: float = TAU):
+    """Time-optimal traversal time of ``jp`` by toppra on ``n + 1`` equally spaced gridpoints."""
+    ta = pytest.importorskip("toppra")
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+
+    class WrappedPath(ta.interpolator.AbstractGeometricPath):
+        def __call__(self, s, order=0):
+            return jp.derivatives(np.atleast_1d(s))[order]
+
+        @property
+        def dof(self):
+            return 3
+
+        @property
+        def path_interval(self):
+            return np.array([0.0, jp.length])
+
+    torque = constraint.JointTorqueConstraint(
+        lambda q, qd, qdd: ROBOT.inverse_dynamics(q, qd, qdd),
+        np.array([[-tau_max, tau_max]] * 3),
+        np.zeros(3),
+        discretization_scheme=constraint.DiscretizationType.Interpolation,
+    )
+    grid = np.linspace(0.0, jp.length, n + 1)
+    inst = algo.TOPPRA([torque], WrappedPath(), gridpoints=grid, parametrizer="ParametrizeConstAccel")
+    _, sd, _ = inst.compute_parameterization(0.0, 0.0)
+    assert sd is not None and np.all(np.isfinite(sd))
+    return float(np.sum(2 * np.diff(grid) / (sd[:-1] + sd[1:]))), sd
+
+
+def smooth_random_paths(count: int = 3, max_curvature: float = 100.0):
+    """Seeded random splines through 5 reachable points of the workspace box, radius of curvature >= 1 cm."""
+    found, seed = [], 0
+    while len(found) < count:
+        try:
+            path = CartesianPath.from_waypoints(ROBOT.sample_workspace(5, seed=seed))
+        except UnreachableError:
+            path = None
+        seed += 1
+        if path is None:
+            continue
+        kappa = np.linalg.norm(path.curvature_vector(np.linspace(0, path.length, 4001)), axis=1)
+        if kappa.max() <= max_curvature:
+            found.append(path.joint_path(ROBOT))
+    return found
+
+
+@pytest.fixture(scope="module")
+def spiral():
+    return examples.spiral_path().joint_path(ROBOT)
+
+
+@pytest.fixture(scope="module")
+def helix():
+    return examples.path2().joint_path(ROBOT)
+
+
+@pytest.fixture(scope="module")
+def reference_times(spiral, helix):
+    """toppra's times: the examples at their thesis N (50, 80) and at N = 1000."""
+    return {
+        ("spiral", 50): toppra_time(spiral, 50)[0],
+        ("helix", 80): toppra_time(helix, 80)[0],
+        ("spiral", 1000): toppra_time(spiral, 1000)[0],
+        ("helix", 1000): toppra_time(helix, 1000)[0],
+    }
+
+
+# ---------------------------------------------------------------------- dynamics along the path
+def test_path_dynamics_reproduce_inverse_dynamics(helix):
+    rng = np.random.default_rng(0)
+    s = rng.uniform(0, helix.length, 20)
+    sd, sdd = rng.uniform(0, 6, 20), rng.uniform(-300, 300, 20)
+    m, c, g = path_dynamics(ROBOT, helix, s)
+    q, dq, ddq = helix.derivatives(s)
+    tau = ROBOT.inverse_dynamics(q, dq * sd[:, None], ddq * sd[:, None] ** 2 + dq * sdd[:, None])
+    assert np.allclose(m * sdd[:, None] + c * sd[:, None] ** 2 + g, tau, atol=1e-10)
+
+
+def test_acceleration_bounds_saturate_a_joint(helix):
+    s = np.linspace(0, helix.length, 50)
+    m, c, g = path_dynamics(ROBOT, helix, s)
+    sd = 0.5 * velocity_limit_curve(ROBOT, helix, s)
+    lo, up = acceleration_bounds(m, c, g, sd, -TAU, TAU)
+    assert np.all(lo < up)
+    for sdd in (lo, up):
+        tau = m * sdd[:, None] + c * sd[:, None] ** 2 + g
+        assert np.all(np.abs(tau) <= TAU * (1 + 1e-9))
+        assert np.allclose(np.max(np.abs(tau), axis=1), TAU)
+
+
+def test_acceleration_bounds_zero_inertia():
+    """A joint with m_i = 0 does not bound sddot, unless its torque is out of range (then nothing is admissible)."""
+    lo, up = acceleration_bounds([[0.0, 1.0, -2.0]], [[1.0, 0, 0]], [[0.0, 0, 0]], [2.0], -10.0, 10.0)
+    assert lo[0] == pytest.approx(-5.0) and up[0] == pytest.approx(5.0)
+    lo, up = acceleration_bounds([[0.0, 1.0, -2.0]], [[4.0, 0, 0]], [[0.0, 0, 0]], [2.0], -10.0, 10.0)
+    assert lo[0] == np.inf and up[0] == -np.inf
+
+
+def test_velocity_limit_curve_is_where_bounds_cross(spiral):
+    s = np.linspace(0, spiral.length, 101)
+    vlc = velocity_limit_curve(ROBOT, spiral, s)
+    m, c, g = path_dynamics(ROBOT, spiral, s)
+    lo, up = acceleration_bounds(m, c, g, vlc, -TAU, TAU)
+    assert np.allclose(lo, up, rtol=1e-6, atol=1e-6)
+    lo, up = acceleration_bounds(m, c, g, 0.999 * vlc, -TAU, TAU)
+    assert np.all(lo <= up)
+    lo, up = acceleration_bounds(m, c, g, 1.001 * vlc, -TAU, TAU)
+    assert np.all(lo > up)
+
+
+# ---------------------------------------------------------------------- phase plane vs toppra
+@pytest.mark.parametrize("name", ["spiral", "helix"])
+def test_phase_plane_matches_toppra(name, spiral, helix, reference_times):
+    jp = spiral if name == "spiral" else helix
+    traj = phase_plane(ROBOT, jp, n=1000)
+    assert traj.total_time == pytest.approx(reference_times[(name, 1000)], rel=5e-3)
+    assert traj.t[-1] == pytest.approx(traj.total_time)
+    assert traj.sdot[0] == 0 and traj.sdot[-1] == 0 and np.all(traj.sdot[1:-1] > 0)
+    # the limits hold at every node, and the motion is bang-bang
+    assert np.max(np.abs(traj.tau)) <= TAU * (1 + 1e-6)
+    assert np.mean(np.any(np.abs(traj.tau) >= 0.98 * TAU, axis=1)) >= 0.9
+    dense = evaluate_dense(ROBOT, jp, traj)
+    assert dense["overshoot"] <= 1.02
+    assert dense["saturated_fraction"] >= 0.9
+    assert np.all(traj.sdot <= traj.info["vlc"] * (1 + 1e-9))
+
+
+def test_phase_plane_expected_figures(spiral, helix):
+    """SPEC §8's figures for this model: spiral ≈ 0.188 s (N = 1000), 0.194 s (N = 50), peak ≈ 6.3 m/s."""
+    fine = phase_plane(ROBOT, spiral, n=1000)
+    assert fine.total_time == pytest.approx(0.188, rel=0.01)
+    assert phase_plane(ROBOT, spiral, n=50).total_time == pytest.approx(0.194, rel=0.01)
+    assert fine.sdot.max() == pytest.approx(6.3, rel=0.03)
+    assert phase_plane(ROBOT, helix, n=1000).total_time == pytest.approx(0.13, rel=0.02)
+
+
+def test_phase_plane_random_paths():
+    for jp in smooth_random_paths(3):
+        ref, sd = toppra_time(jp, 1000)
+        traj = phase_plane(ROBOT, jp, n=1000)
+        assert traj.total_time == pytest.approx(ref, rel=5e-3)
+        assert np.max(np.abs(traj.sdot - sd)) < 0.01 * np.max(sd)
+        dense = evaluate_dense(ROBOT, jp, traj)
+        assert dense["overshoot"] <= 1.02
+        assert np.mean(np.any(np.abs(traj.tau) >= 0.98 * TAU, axis=1)) >= 0.9
+
+
+def test_phase_plane_coarse_grid_matches_toppra(spiral, reference_times):
+    assert phase_plane(ROBOT, spiral, n=50).total_time == pytest.approx(reference_times[("spiral", 50)], rel=5e-3)
+
+
+def test_phase_plane_reports_switching_points(spiral):
+    traj = phase_plane(ROBOT, spiral, n=400)
+    sw = traj.info["switching_s"]
+    assert len(sw) >= 1 and len(traj.info["switching_kind"]) == len(sw)
+    assert set(traj.info["switching_kind"]) <= {"tangent", "zero-inertia", "discontinuity"}
+    assert np.all((sw > 0) & (sw < spiral.length))
+    assert len(traj.info["zero_inertia_s"]) > 0  # m_i(s) changes sign on the spiral
+
+
+# ---------------------------------------------------------------------- dynamic programming
+@pytest.mark.parametrize("name, n", [("spiral", 50), ("helix", 80)])
+def test_dp_path_close_to_optimum(name, n, spiral, helix, reference_times):
+    jp = spiral if name == "spiral" else helix
+    traj = dp_path(ROBOT, jp, n_s=n, n_v=n)
+    ref = reference_times[(name, n)]
+    # the grid is a subset of the discrete problem toppra solves exactly: never faster, and close
+    assert ref * (1 - 1e-6) <= traj.total_time <= 1.03 * ref
+    assert np.max(np.abs(traj.tau)) <= TAU * (1 + 1e-6)
+    assert traj.sdot[0] == 0 and traj.sdot[-1] == 0
+    assert traj.method == "dp-path" and traj.reference is None
+
+
+def test_dp_path_energy_optimal(helix):
+    fast = dp_path(ROBOT, helix, n_s=40, n_v=40, weight=1.0)
+    gentle = dp_path(ROBOT, helix, n_s=40, n_v=40, weight=0.2)
+    assert gentle.info["effort"] < fast.info["effort"]
+    assert gentle.total_time > fast.total_time
+
+
+def test_dp_path_joint_velocity_limit(helix):
+    free = dp_path(ROBOT, helix, n_s=40, n_v=40)
+    qd_max = 0.8 * np.max(np.abs(free.dtheta))
+    slow = dp_path(ROBOT, helix, n_s=40, n_v=40, joint_velocity_max=qd_max)
+    assert np.max(np.abs(slow.dtheta)) <= qd_max * (1 + 1e-9)
+    assert slow.total_time > free.total_time
+
+
+def test_dp_path_sdot_max_options(helix):
+    low = dp_path(ROBOT, helix, n_s=40, n_v=40, sdot_max=5.0)  # the thesis' value binds
+    auto = dp_path(ROBOT, helix, n_s=40, n_v=40)
+    assert np.max(low.sdot) <= 5.0 + 1e-12 and low.total_time > auto.total_time
+    assert dp_path(ROBOT, helix, n_s=40, n_v=40, sdot_max="vlc").total_time > 0
+
+
+def test_dp_path_speed(spiral):
+    import time
+
+    t0 = time.perf_counter()
+    dp_path(ROBOT, spiral, n_s=200, n_v=200)
+    assert time.perf_counter() - t0 < 2.0  # the benchmark's target is 1 s; slack for a busy machine
+
+
+def test_select_reference_joint(spiral, helix):
+    for jp in (spiral, helix):
+        joint, sums = select_reference_joint(ROBOT, jp, 50)
+        q = jp.q(np.linspace(0, jp.length, 51))
+        assert np.allclose(sums, np.abs(np.diff(q, axis=0)).sum(axis=0))
+        assert joint == int(np.argmin(sums)) + 1
+
+
+@pytest.mark.parametrize("name, n, tol", [("spiral", 50, 0.08), ("helix", 80, 0.05)])
+def test_dp_joint_with_criterion(name, n, tol, spiral, helix, reference_times):
+    """The criterion's joint: within 5 % of the optimum on Example 2; on the spiral the reference
+    joint's clock costs 6-7 % at N = 50 (it converges with N, see the benchmark)."""
+    jp = spiral if name == "spiral" else helix
+    traj = dp_joint(ROBOT, jp, n_s=n, n_v=n)
+    assert traj.reference == select_reference_joint(ROBOT, jp, n)[0]
+    ref = reference_times[(name, n)]
+    assert ref <= traj.total_time <= (1 + tol) * ref
+    assert np.max(np.abs(traj.tau)) <= TAU * (1 + 1e-6)
+    assert traj.t[-1] == pytest.approx(traj.total_time)
+
+
+def test_dp_joint_all_references(helix):
+    best = dp_joint(ROBOT, helix, n_s=40, n_v=40, reference="all")
+    times = best.info["by_reference"]
+    assert set(times) == {1, 2, 3}
+    assert best.total_time == pytest.approx(min(t for t in times.values() if t is not None))
+    assert times[best.reference] == pytest.approx(best.total_time)
+
+
+def test_dp_joint_turning_points(helix):
+    """Every joint turns round on the helix: rejecting those intervals leaves no admissible motion."""
+    traj = dp_joint(ROBOT, helix, n_s=40, n_v=40, reference=1)
+    assert len(traj.info["turning_s"]) > 0 and "turns round" in traj.message
+    with pytest.raises(ValueError, match="turns round"):
+        dp_joint(ROBOT, helix, n_s=40, n_v=40, reference=1, at_turning="reject")
+
+
+# ---------------------------------------------------------------------- DMOC
+def test_dmoc_close_to_optimum(helix, reference_times):
+    pytest.importorskip("deltacourse.dmoc")
+    traj = dmoc(ROBOT, helix, n=80)
+    assert traj.converged, traj.message
+    assert traj.method == "dmoc"
+    assert traj.total_time == pytest.approx(reference_times[("helix", 80)], rel=0.03)
+    assert traj.t[-1] == pytest.approx(traj.total_time)
+    assert np.max(np.abs(traj.tau)) <= TAU * (1 + 1e-6)
+
+
+# ---------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("method", [phase_plane, dp_path, dp_joint])
+def test_impossible_limits(method, helix):
+    with pytest.raises(ValueError, match="cannot hold the robot"):
+        method(ROBOT, helix, 20, tau_max=0.3)
+    with pytest.raises(ValueError, match="cannot hold the robot"):
+        method(DeltaRobot(tau_max=0.3), helix.path, 20)
+
+
+def test_bad_arguments(helix):
+    with pytest.raises(ValueError):
+        phase_plane(ROBOT, helix, n=0)
+    with pytest.raises(ValueError):
+        dp_path(ROBOT, helix, n_s=10, n_v=1)
+    with pytest.raises(ValueError):
+        dp_path(ROBOT, helix, n_s=10, n_v=10, weight=1.5)
+    with pytest.raises(ValueError):
+        dp_joint(ROBOT, helix, n_s=10, n_v=10, reference=4)
+    with pytest.raises(ValueError):
+        velocity_limit_curve(ROBOT, helix, [0.1], tau_max=-1.0)
+    with pytest.raises(TypeError):
+        phase_plane(ROBOT, np.zeros((10, 3)))
+    with pytest.raises(ValueError, match="no admissible motion"):
+        dp_path(ROBOT, helix, n_s=10, n_v=3, sdot_max=50.0)  # a grid too coarse to start moving
