@@ -10,6 +10,9 @@ parts:
       - file: notebooks/01_delta_robot
       - file: notebooks/02_kinematics
       - file: notebooks/03_dynamics
+  - caption: Planning and optimization
+    chapters:
+      - file: notebooks/04_path_planning
   - caption: Reference
     chapters:
       - file: book/bibliography
