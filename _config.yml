@@ -53,6 +53,7 @@ sphinx:
       - "mystnb.unknown_mime_type"
     nb_execution_show_tb: true
     nb_merge_streams: true
+    nb_render_markdown_format: myst
     html_show_copyright: false
     mathjax3_config:
       tex:

@@ -324,7 +324,8 @@ class DeltaRobot:
         """
         th, single = _as_batch(theta, "theta")
         centres = self.elbows(th).reshape(-1, 3, 3) - self.rb * _E[None]
-        p, disc = _trilaterate(centres, self.lb, np)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p, disc = _trilaterate(centres, self.lb, np)
         bad = ~(disc >= 0)
         if np.any(bad):
             row = int(np.argmax(bad))
@@ -595,7 +596,10 @@ def _trilaterate(centres, radius, xp):
     z = sqrt(disc)
     p = c1 + x * ex + y * ey - z * ez
     if xp is np:
-        return p, disc[:, 0]
+        # coincident or collinear centres (a parallel singularity): no unique assembly
+        scale = radius * 1e-9
+        degenerate = (d[:, 0] < scale) | (np.linalg.norm(ey_raw, axis=-1) < scale)
+        return p, np.where(degenerate, -1.0, disc[:, 0])
     return p, disc
 
 

@@ -160,3 +160,10 @@ def test_thesis_tables_ship_with_the_package():
     t = dc.thesis_tables()["table_3_1"]
     assert (t["L_A_m"], t["L_B_m"], t["R_A_m"], t["R_B_m"]) == (ROBOT.la, ROBOT.lb, ROBOT.ra, ROBOT.rb)
     assert t["tau_max_Nm"] == ROBOT.tau_max
+
+
+def test_fk_at_the_parallel_singularity_raises():
+    # all three sphere centres coincide: the plate's position is not determined
+    a = np.arccos((ROBOT.rb - ROBOT.ra) / ROBOT.la)
+    with pytest.raises(dc.UnreachableError):
+        ROBOT.fk([a, a, a])
