@@ -6,7 +6,7 @@ PY     := $(BIN)/python
 STAMP  := $(VENV)/.installed
 JB_FLAGS ?=
 
-.PHONY: help install book book-strict test unit nbval lab clean lock benchmarks
+.PHONY: help install vendor no-strays book book-strict test unit nbval lab clean lock benchmarks
 
 help:
 	@echo "make book    build the HTML book (every notebook executed) into _build/html"
@@ -20,14 +20,22 @@ $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
-install: $(STAMP)
+# the JavaScript the built book serves itself (MathJax, RequireJS, the widgets' HTML manager)
+VENDOR := book/_vendor/node_modules/.installed
+$(VENDOR): book/_vendor/package.json book/_vendor/package-lock.json
+	cd book/_vendor && npm ci --no-audit --no-fund --ignore-scripts --loglevel=error
+	touch $(VENDOR)
 
-book: $(STAMP)
+vendor: $(VENDOR)
+
+install: $(STAMP) $(VENDOR)
+
+book: $(STAMP) $(VENDOR)
 	$(BIN)/jupyter-book build . $(JB_FLAGS)
 	@$(MAKE) --no-print-directory no-strays
 
 # the build with warnings as errors, as CI runs it
-book-strict: $(STAMP)
+book-strict: $(STAMP) $(VENDOR)
 	$(BIN)/jupyter-book build . -W -n --keep-going
 	@$(MAKE) --no-print-directory no-strays
 
@@ -59,5 +67,5 @@ lock: $(STAMP)
 	 $(PY) -m pip freeze --disable-pip-version-check | grep -v -i "^-e\|deltacourse") > constraints.txt
 
 clean:
-	rm -rf _build $(VENV) .pytest_cache student
+	rm -rf _build $(VENV) .pytest_cache student book/_vendor/node_modules
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -13,6 +13,8 @@ exclude_patterns:
   - .pytest_cache/*
   - "**/.pytest_cache/*"
   - .ci/*
+  - book/_vendor/*
+  - book/_ext/*
   - "**/.ipynb_checkpoints/*"
   - README.md
 
@@ -47,7 +49,14 @@ parse:
 sphinx:
   extra_extensions:
     - sphinx_exercise
+  local_extensions:
+    offline_assets: book/_ext
   config:
+    # everything a page loads comes with the book (book/_ext/offline_assets.py)
+    mathjax_path: vendor/mathjax/tex-mml-chtml.js
+    nb_ipywidgets_js:
+      vendor/require.js: {}
+      vendor/embed-amd.js: {}
     bibtex_reference_style: author_year
     suppress_warnings:
       - "mystnb.unknown_mime_type"

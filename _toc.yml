@@ -13,6 +13,7 @@ parts:
   - caption: Planning and optimization
     chapters:
       - file: notebooks/04_path_planning
+      - file: notebooks/05_trajectory_optimization
   - caption: Reference
     chapters:
       - file: book/bibliography
