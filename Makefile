@@ -6,12 +6,14 @@ PY     := $(BIN)/python
 STAMP  := $(VENV)/.installed
 JB_FLAGS ?=
 
-.PHONY: help install vendor no-strays book book-strict test unit nbval lab clean lock benchmarks
+.PHONY: help install vendor no-strays book book-strict book-student student-notebooks browser-test test unit nbval lab clean lock benchmarks
 
 help:
 	@echo "make book    build the HTML book (every notebook executed) into _build/html"
 	@echo "make test    unit tests, doctests and every notebook (nbval)"
 	@echo "make lab     JupyterLab on the notebooks"
+	@echo "make book-student / make student-notebooks   the students' edition, without solutions"
+	@echo "make browser-test   the built book in headless Chromium, offline"
 	@echo "make clean   remove the build and the virtual environment"
 
 $(STAMP): pyproject.toml constraints.txt
@@ -40,12 +42,27 @@ book-strict: $(STAMP) $(VENDOR)
 	@$(MAKE) --no-print-directory no-strays
 
 test: $(STAMP)
-	$(PY) -m pytest tests deltacourse
+	$(PY) -m pytest tests deltacourse tools
 	$(PY) -m pytest --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 	@$(MAKE) --no-print-directory no-strays
 
 unit: $(STAMP)
-	$(PY) -m pytest tests deltacourse
+	$(PY) -m pytest tests deltacourse tools
+
+# the built book in headless Chromium (Debian's package, installed here when missing)
+browser-test: $(STAMP)
+	@command -v chromium >/dev/null || { apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
+	$(PY) -m pytest -p no:cacheprovider -o addopts="" tests/browser
+
+# the lecturer's edition is `make book`; these two leave the solutions out
+student-notebooks: $(STAMP)
+	$(PY) tools/editions.py notebooks --out student/notebooks
+
+book-student: $(STAMP) $(VENDOR)
+	$(PY) tools/editions.py book --out _build/student-src
+	$(BIN)/jupyter-book build _build/student-src $(JB_FLAGS)
+	@echo "student edition: _build/student-src/_build/html/index.html"
+	@$(MAKE) --no-print-directory no-strays
 
 nbval: $(STAMP)
 	$(PY) -m pytest --nbval-lax --nbval-current-env -p no:cacheprovider notebooks

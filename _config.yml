@@ -56,7 +56,8 @@ sphinx:
     mathjax_path: vendor/mathjax/tex-mml-chtml.js
     nb_ipywidgets_js:
       vendor/require.js: {}
-      vendor/embed-amd.js: {}
+      vendor/widgets-paths.js: {}
+      vendor/html-manager/embed-amd.js: {}
     bibtex_reference_style: author_year
     suppress_warnings:
       - "mystnb.unknown_mime_type"

@@ -16,4 +16,5 @@ parts:
       - file: notebooks/05_trajectory_optimization
   - caption: Reference
     chapters:
+      - file: book/glossary
       - file: book/bibliography

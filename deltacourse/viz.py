@@ -420,6 +420,7 @@ class Scene:
         scene_id = re.search(r'data-meshcat-scene="([0-9a-f]+)"', page).group(1)
         return (
             f'<iframe class="deltacourse-meshcat" data-meshcat-scene="{scene_id}" '
+            f'data-meshcat-frames="{self.n_frames}" '
             f'title="{_srcdoc_escape(self.title)}" width="100%" height="{h}" '
             f'style="width: 100%; height: {h}px; border: none; display: block;" '
             f'srcdoc="{_srcdoc_escape(page)}"></iframe>'

@@ -27,8 +27,11 @@ ASSETS = [
     ("mathjax/es5/adaptors", "mathjax/adaptors"),
     ("mathjax/es5/sre", "mathjax/sre"),
     ("requirejs/require.js", "require.js"),
-    ("@jupyter-widgets/html-manager/dist/embed-amd.js", "embed-amd.js"),
+    ("@jupyter-widgets/html-manager/dist/embed-amd.js", "html-manager/embed-amd.js"),
 ]
+#: the widgets' fonts, next to their manager (book/_ext/widgets-paths.js points RequireJS there)
+FONT_SUFFIXES = (".woff2", ".woff", ".ttf", ".eot", ".svg")
+HERE = Path(__file__).resolve().parent
 
 
 def _check(app: Sphinx, config) -> None:
@@ -52,6 +55,10 @@ def _copy(app: Sphinx, exception) -> None:
             shutil.copytree(s, d, dirs_exist_ok=True)
         else:
             shutil.copy2(s, d)
+    for font in (NODE_MODULES / "@jupyter-widgets/html-manager/dist").iterdir():
+        if font.suffix in FONT_SUFFIXES:
+            shutil.copy2(font, dest_root / "html-manager" / font.name)
+    shutil.copy2(HERE / "widgets-paths.js", dest_root / "widgets-paths.js")
 
 
 def setup(app: Sphinx) -> dict:
