@@ -1,0 +1,688 @@
+"""The exercise checks (deltacourse.exercises) and the exercise sections of notebooks 01-05.
+
+For every check: the reference solution (as in the notebooks' solution cells) passes; plausible wrong
+answers fail with a message that names the input and gives the expected and the returned value; a
+function that raises is reported, not propagated; no message shows the reference's code. For every
+notebook: at least three exercises and three checked ones, and every solution cell carries the skeleton
+that the student edition puts in its place.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import inspect
+import io
+import re
+import time
+from pathlib import Path
+
+import nbformat
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from scipy.spatial import cKDTree
+
+import deltacourse as dc
+from deltacourse import dynamics as dyn
+from deltacourse import exercises as ex
+from deltacourse import planning as pl
+from deltacourse import trajectory as tr
+
+PHI = np.deg2rad([0.0, 120.0, 240.0])
+E = np.stack([np.cos(PHI), np.sin(PHI), np.zeros(3)], axis=1)
+
+
+# ====================================================================== reference solutions
+# (the same code as the solution cells of the notebooks)
+def home_height(robot):
+    gap = robot.ra - robot.rb + robot.la
+    return -np.sqrt(robot.lb**2 - gap**2)
+
+
+def lumped_masses(robot):
+    tip = robot.m_elbow + 2 * robot.r * robot.mb
+    ib = robot.im + robot.la**2 * (robot.ma / 3 + tip)
+    m_nt = robot.mc + robot.payload + 6 * (1 - robot.r) * robot.mb
+    m_arm = robot.ma + tip
+    r_gb = robot.la * (robot.ma / 2 + tip) / m_arm
+    return ib, m_nt, m_arm, r_gb
+
+
+def axis_angle(robot, z):
+    return brentq(lambda th: robot.fk([th, th, th])[2] - z, -0.5, 1.5, xtol=1e-13)
+
+
+def _leg_roots(robot, p, leg, rotate=1.0):
+    c, s = np.cos(rotate * PHI[leg]), np.sin(rotate * PHI[leg])
+    x, y, z = p[0] * c + p[1] * s, -p[0] * s + p[1] * c, p[2]
+    d = robot.ra - robot.rb - x
+    a, b = 2 * robot.la * d, 2 * robot.la * z
+    K = robot.lb**2 - robot.la**2 - d**2 - y**2 - z**2
+    alpha, beta = np.arctan2(b, a), np.arccos(K / np.hypot(a, b))
+    return np.array([alpha + beta, alpha - beta])
+
+
+def ik(robot, p):
+    theta = np.empty(3)
+    for leg in range(3):
+        roots = _leg_roots(robot, p, leg)
+        theta[leg] = roots[np.argmax(np.cos(roots))]
+    return theta
+
+
+def _sphere_centres(robot, theta, rb=None):
+    rb = robot.rb if rb is None else rb
+    theta = np.asarray(theta, dtype=float)
+    c = (robot.ra + robot.la * np.cos(theta) - rb)[:, None] * E
+    c[:, 2] = -robot.la * np.sin(theta)
+    return c
+
+
+def _both_intersections(c, radius):
+    A = 2 * (c[1:] - c[0])
+    rhs = np.sum(c[1:] ** 2, axis=1) - np.sum(c[0] ** 2)
+    n = np.cross(A[0], A[1])
+    p0 = np.linalg.lstsq(A, rhs, rcond=None)[0]
+    w = p0 - c[0]
+    qa, qb, qc = n @ n, 2 * n @ w, w @ w - radius**2
+    t = (-qb + np.array([1.0, -1.0]) * np.sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)
+    return p0 + t[:, None] * n
+
+
+def fk(robot, theta):
+    pts = _both_intersections(_sphere_centres(robot, theta), robot.lb)
+    return pts[np.argmin(pts[:, 2])]
+
+
+def jacobian(robot, theta):
+    theta = np.asarray(theta, dtype=float)
+    p = robot.fk(theta)
+    elbows = (robot.ra + robot.la * np.cos(theta))[:, None] * E
+    elbows[:, 2] = -robot.la * np.sin(theta)
+    s = p + robot.rb * E - elbows
+    b = (-robot.la * np.sin(theta))[:, None] * E
+    b[:, 2] = -robot.la * np.cos(theta)
+    return np.linalg.solve(s, np.diag(np.sum(s * b, axis=1)))
+
+
+def gravity_torques(robot, theta):
+    J = robot.jacobian(theta)
+    return robot.m_nt * robot.g * J[2] - robot.g * robot.r_gb * robot.m_arm * np.cos(theta)
+
+
+def mass_matrix(robot, theta):
+    J = robot.jacobian(theta)
+    return robot.ib * np.eye(3) + robot.m_nt * J.T @ J
+
+
+def energies(robot, theta, dtheta):
+    P = robot.fk(theta)
+    Pdot = robot.jacobian(theta) @ dtheta
+    T = 0.5 * robot.m_nt * Pdot @ Pdot + 0.5 * robot.ib * dtheta @ dtheta
+    V = robot.m_nt * robot.g * P[2] - robot.m_arm * robot.g * robot.r_gb * np.sum(np.sin(theta))
+    return T, V
+
+
+def segment_hits_rectangle(a, b, lower, upper, tol=1e-12):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    t0, t1 = 0.0, 1.0
+    for i in range(2):
+        for p, q in ((-d[i], a[i] - lower[i] - tol), (d[i], upper[i] - a[i] - tol)):
+            if p == 0:
+                if q < 0:
+                    return False
+            elif p < 0:
+                t0 = max(t0, q / p)
+            else:
+                t1 = min(t1, q / p)
+    return t0 < t1
+
+
+def roadmap_edges(nodes, k, obstacles):
+    _, idx = cKDTree(nodes).query(nodes, k=k + 1)
+    pairs = np.array(sorted({(min(i, j), max(i, j)) for i, row in enumerate(idx) for j in row[1:]}))
+    free = pl.segments_collision_free(nodes[pairs[:, 0]], nodes[pairs[:, 1]], obstacles)
+    return pairs[free]
+
+
+def roulette_wheel(lengths, u):
+    lengths = np.asarray(lengths, dtype=float)
+    w = np.where(np.isfinite(lengths), 1.0 / lengths, 0.0)
+    return np.searchsorted(np.cumsum(w / w.sum()), u, side="right")
+
+
+def min_distance(path, obstacles):
+    path = np.asarray(path, dtype=float)
+    return min(float(o.segment_distance(path[:-1], path[1:]).min()) for o in obstacles)
+
+
+def vlc_point(m, c, g, tau_max):
+    b = -c / m
+    a_hi, a_lo = (tau_max - g) / m, (-tau_max - g) / m
+    aU = np.where(m > 0, a_hi, a_lo)
+    aL = np.where(m > 0, a_lo, a_hi)
+    caps = [(aU[j] - aL[i]) / (b[i] - b[j]) for i in range(3) for j in range(3) if i != j and b[i] > b[j]]
+    return np.sqrt(min(caps)) if caps else np.inf
+
+
+def bellman_step(cost_next, stage):
+    total = stage + cost_next[None, :]
+    best_next = np.argmin(total, axis=1)
+    return total[np.arange(len(cost_next)), best_next], best_next
+
+
+def rest_to_rest(mass, distance, f_acc, f_brake):
+    U, B = f_acc / mass, f_brake / mass
+    s_switch = B * distance / (U + B)
+    v_peak = np.sqrt(2 * U * s_switch)
+    return v_peak / U + v_peak / B, s_switch, v_peak
+
+
+def velocity_cap(dq, qdot_max):
+    with np.errstate(divide="ignore"):
+        return np.min(np.asarray(qdot_max) / np.abs(dq), axis=1)
+
+
+REFERENCE = {
+    ex.check_home_height: home_height,
+    ex.check_lumped_masses: lumped_masses,
+    ex.check_axis_angle: axis_angle,
+    ex.check_ik: ik,
+    ex.check_fk: fk,
+    ex.check_jacobian: jacobian,
+    ex.check_gravity_vector: gravity_torques,
+    ex.check_mass_matrix: mass_matrix,
+    ex.check_energies: energies,
+    ex.check_segment_rectangle: segment_hits_rectangle,
+    ex.check_prm_edges: roadmap_edges,
+    ex.check_roulette_selection: roulette_wheel,
+    ex.check_min_distance: min_distance,
+    ex.check_vlc_point: vlc_point,
+    ex.check_bellman_step: bellman_step,
+    ex.check_double_integrator: rest_to_rest,
+    ex.check_joint_velocity_cap: velocity_cap,
+}
+
+#: the package's own implementations pass too (they are what the checks compare with)
+PACKAGE = {
+    ex.check_home_height: lambda robot: robot.home_z,
+    ex.check_lumped_masses: lambda robot: (robot.ib, robot.m_nt, robot.m_arm, robot.r_gb),
+    ex.check_axis_angle: lambda robot, z: robot.ik([0.0, 0.0, z])[0],
+    ex.check_ik: lambda robot, p: robot.ik(p),
+    ex.check_fk: lambda robot, theta: robot.fk(theta),
+    ex.check_jacobian: lambda robot, theta: robot.jacobian(theta),
+    ex.check_gravity_vector: dyn.gravity_vector,
+    ex.check_mass_matrix: dyn.mass_matrix,
+    ex.check_energies: dyn.energies,
+    ex.check_segment_rectangle: lambda a, b, lo, hi: bool(pl.Rectangle(lo, hi).intersects_segments([a], [b])[0]),
+    ex.check_min_distance: lambda path, obs: float(min(o.segment_distance(path[:-1], path[1:]).min() for o in obs)),
+}
+
+
+# ====================================================================== plausible wrong answers
+def _other_root_ik(robot, p):
+    out = np.empty(3)
+    for leg in range(3):
+        roots = _leg_roots(robot, p, leg)
+        out[leg] = roots[np.argmin(np.cos(roots))]
+    return out
+
+
+def _no_rotation_ik(robot, p):
+    out = np.empty(3)
+    for leg in range(3):
+        roots = _leg_roots(robot, p, 0)
+        out[leg] = roots[np.argmax(np.cos(roots))]
+    return out
+
+
+def _mirrored_ik(robot, p):
+    out = np.empty(3)
+    for leg in range(3):
+        roots = _leg_roots(robot, p, leg, rotate=-1.0)
+        out[leg] = roots[np.argmax(np.cos(roots))]
+    return out
+
+
+def _axis_other_root(robot, z):
+    roots = _leg_roots(robot, [0.0, 0.0, z], 0)
+    return roots[np.argmin(np.cos(roots))]
+
+
+def _axis_no_rb(robot, z):
+    return brentq(lambda th: _upper_or_lower_fk(robot, [th] * 3, rb=0.0)[2] - z, -0.5, 1.5)
+
+
+def _upper_or_lower_fk(robot, theta, rb=None, upper=False):
+    pts = _both_intersections(_sphere_centres(robot, theta, rb), robot.lb)
+    return pts[np.argmax(pts[:, 2])] if upper else pts[np.argmin(pts[:, 2])]
+
+
+def _forward_difference_jacobian(robot, theta, h=1e-3):
+    p0 = robot.fk(theta)
+    return np.stack([(robot.fk(theta + h * np.eye(3)[k]) - p0) / h for k in range(3)], axis=1)
+
+
+def _edges_without_collisions(nodes, k, obstacles):
+    _, idx = cKDTree(nodes).query(nodes, k=k + 1)
+    return np.array(sorted({(min(i, j), max(i, j)) for i, row in enumerate(idx) for j in row[1:]}))
+
+
+def _edges_off_by_one(nodes, k, obstacles):  # the query's first hit is the node itself
+    _, idx = cKDTree(nodes).query(nodes, k=k)
+    idx = idx.reshape(len(nodes), -1)
+    pairs = {(min(i, j), max(i, j)) for i, row in enumerate(idx) for j in row if i != j}
+    if not pairs:
+        return []
+    pairs = np.array(sorted(pairs))
+    return pairs[pl.segments_collision_free(nodes[pairs[:, 0]], nodes[pairs[:, 1]], obstacles)]
+
+
+def _edges_mutual(nodes, k, obstacles):  # only links that both nodes choose
+    _, idx = cKDTree(nodes).query(nodes, k=k + 1)
+    near = [set(row[1:].tolist()) for row in idx]
+    pairs = np.array(sorted({(i, j) for i in range(len(nodes)) for j in near[i] if i < j and i in near[j]}))
+    return pairs[pl.segments_collision_free(nodes[pairs[:, 0]], nodes[pairs[:, 1]], obstacles)]
+
+
+def _vlc_without_swap(m, c, g, tau_max):
+    b = -c / m
+    aU, aL = (tau_max - g) / m, (-tau_max - g) / m
+    caps = [(aU[j] - aL[i]) / (b[i] - b[j]) for i in range(3) for j in range(3) if i != j and b[i] > b[j]]
+    caps = [x for x in caps if x > 0]
+    return np.sqrt(min(caps)) if caps else np.inf
+
+
+def _vlc_max_cap(m, c, g, tau_max):
+    b = -c / m
+    a_hi, a_lo = (tau_max - g) / m, (-tau_max - g) / m
+    aU, aL = np.where(m > 0, a_hi, a_lo), np.where(m > 0, a_lo, a_hi)
+    caps = [(aU[j] - aL[i]) / (b[i] - b[j]) for i in range(3) for j in range(3) if i != j and b[i] > b[j]]
+    return np.sqrt(max(caps))
+
+
+def _gravity_column(robot, theta):
+    J = robot.jacobian(theta)
+    return robot.m_nt * robot.g * J[:, 2] - robot.g * robot.r_gb * robot.m_arm * np.cos(theta)
+
+
+WRONG = {  # check -> [(name, wrong function, a fragment of the hint it should get, or None)]
+    ex.check_home_height: [
+        ("positive", lambda r: -home_height(r), "negative"),
+        ("ra plus rb", lambda r: -np.sqrt(r.lb**2 - (r.ra + r.rb + r.la) ** 2), None),
+        ("without la", lambda r: -np.sqrt(r.lb**2 - (r.ra - r.rb) ** 2), None),
+    ],
+    ex.check_lumped_masses: [
+        ("no payload", lambda r: (r.ib, r.mc + 6 * (1 - r.r) * r.mb, r.m_arm, r.r_gb), "m_nt is wrong"),
+        ("r and 1 - r swapped", lambda r: lumped_masses(dc.DeltaRobot(
+            la=r.la, lb=r.lb, ra=r.ra, rb=r.rb, ma=r.ma, mb=r.mb, mc=r.mc, m_elbow=r.m_elbow, im=r.im,
+            payload=r.payload, r=1 - r.r)), None),
+        ("no motor inertia", lambda r: (r.ib - r.im, r.m_nt, r.m_arm, r.r_gb), "I_b is wrong"),
+        ("r_gb with the whole arm mass", lambda r: (r.ib, r.m_nt, r.m_arm,
+                                                    r.la * (r.ma + r.m_elbow + 2 * r.r * r.mb) / r.m_arm),
+         "r_Gb is wrong"),
+        ("three values", lambda r: (r.ib, r.m_nt, r.r_gb), "four numbers"),
+    ],
+    ex.check_axis_angle: [
+        ("degrees", lambda r, z: np.rad2deg(axis_angle(r, z)), "degrees"),
+        ("other root", _axis_other_root, None),
+        ("forgets rb", _axis_no_rb, None),
+    ],
+    ex.check_ik: [
+        ("degrees", lambda r, p: np.rad2deg(ik(r, p)), "degrees"),
+        ("other root", _other_root_ik, "other root"),
+        ("no rotation into the arms' frames", _no_rotation_ik, "rotate P"),
+        ("rotation the wrong way", _mirrored_ik, None),
+    ],
+    ex.check_fk: [
+        ("upper intersection", lambda r, th: _upper_or_lower_fk(r, th, upper=True), "upper intersection"),
+        ("forgets rb", lambda r, th: _upper_or_lower_fk(r, th, rb=0.0), None),
+        ("list of three", lambda r, th: list(fk(r, th)) + [0.0], "shape"),
+    ],
+    ex.check_jacobian: [
+        ("inverse", lambda r, th: np.linalg.inv(jacobian(r, th)), "inverse"),
+        ("transpose", lambda r, th: jacobian(r, th).T, "transpose"),
+        ("coarse forward differences", _forward_difference_jacobian, None),
+    ],
+    ex.check_gravity_vector: [
+        ("arm weight pushes up", lambda r, th: gravity_torques(r, th) + 2 * r.g * r.r_gb * r.m_arm * np.cos(th),
+         "wrong sign"),
+        ("no arms", lambda r, th: r.m_nt * r.g * r.jacobian(th)[2], None),
+        ("column instead of row", _gravity_column, None),
+        ("overall sign", lambda r, th: -gravity_torques(r, th), "overall"),
+    ],
+    ex.check_mass_matrix: [
+        ("J J^T", lambda r, th: r.ib * np.eye(3) + r.m_nt * r.jacobian(th) @ r.jacobian(th).T, "J J^T"),
+        ("no I_b", lambda r, th: r.m_nt * r.jacobian(th).T @ r.jacobian(th), "I_b"),
+        ("I_b not on the diagonal", lambda r, th: r.ib + r.m_nt * r.jacobian(th).T @ r.jacobian(th), None),
+    ],
+    ex.check_energies: [
+        ("no arm kinetic energy", lambda r, th, dth: (energies(r, th, dth)[0] - 0.5 * r.ib * dth @ dth,
+                                                      energies(r, th, dth)[1]), "I_b |thetadot|"),
+        ("arm potential sign", lambda r, th, dth: (
+            energies(r, th, dth)[0],
+            energies(r, th, dth)[1] + 2 * r.m_arm * r.g * r.r_gb * np.sum(np.sin(th))), "wrong sign"),
+        ("no one half", lambda r, th, dth: (2 * energies(r, th, dth)[0], energies(r, th, dth)[1]), "twice"),
+    ],
+    ex.check_segment_rectangle: [
+        ("end points only", lambda a, b, lo, hi: bool(pl.Rectangle(lo, hi).contains(np.array([a, b])).any()),
+         None),
+        ("touching counts", lambda a, b, lo, hi: segment_hits_rectangle(a, b, lo, hi, tol=-1e-12), None),
+        ("sampling 20 points", lambda a, b, lo, hi: bool(pl.Rectangle(lo, hi).contains(
+            np.asarray(a) + np.linspace(0, 1, 20)[:, None] * (np.asarray(b) - np.asarray(a))).any()), None),
+    ],
+    ex.check_prm_edges: [
+        ("no collision check (nodes only)", _edges_without_collisions, "crosses"),
+        ("off by one: k - 1 neighbours", _edges_off_by_one, "is missing"),
+        ("mutual nearest neighbours only", _edges_mutual, "is missing"),
+    ],
+    ex.check_roulette_selection: [
+        ("proportional to the length", lambda f, u: roulette_wheel(1.0 / np.asarray(f), u), None),
+        ("off by one", lambda f, u: roulette_wheel(f, u) + 1, None),
+        ("not normalized", lambda f, u: np.searchsorted(np.cumsum(1.0 / np.asarray(f)), u, side="right"), None),
+    ],
+    ex.check_min_distance: [
+        ("nodes only", lambda path, obs: min(float(np.min(o.distance(path))) for o in obs), "between its nodes"),
+        ("first obstacle only", lambda path, obs: float(obs[0].segment_distance(path[:-1], path[1:]).min()), None),
+        ("first segment only", lambda path, obs: min(float(o.segment_distance(path[:1], path[1:2])[0])
+                                                     for o in obs), None),
+    ],
+    ex.check_vlc_point: [
+        ("ignores the sign of m", _vlc_without_swap, "change places"),
+        ("returns x = sdot²", lambda m, c, g, t: vlc_point(m, c, g, t) ** 2, "sdot_max²"),
+        ("largest cap", _vlc_max_cap, None),
+    ],
+    ex.check_bellman_step: [
+        ("forgets the cost-to-go", lambda cost, stage: bellman_step(np.zeros_like(cost), stage), "cost_here"),
+        ("argmin over the wrong axis", lambda cost, stage: (
+            (stage + cost[None, :]).min(axis=0), np.argmin(stage + cost[None, :], axis=0)), None),
+        ("maximum", lambda cost, stage: (np.where(np.isfinite(stage + cost), stage + cost, -np.inf).max(axis=1),
+                                         np.argmax(stage + cost, axis=1)), None),
+        ("wrong pointer", lambda cost, stage: (bellman_step(cost, stage)[0],
+                                               np.argmin(stage, axis=1)), "best successor"),
+    ],
+    ex.check_double_integrator: [
+        ("ignores the brake force", lambda m, d, fa, fb: rest_to_rest(m, d, fa, fa), "middle"),
+        ("time to the switching point only", lambda m, d, fa, fb: (
+            rest_to_rest(m, d, fa, fb)[2] / (fa / m), *rest_to_rest(m, d, fa, fb)[1:]), "T is wrong"),
+        ("accelerates all the way", lambda m, d, fa, fb: (np.sqrt(2 * d * m / fa), d, np.sqrt(2 * d * fa / m)),
+         None),
+    ],
+    ex.check_joint_velocity_cap: [
+        ("loosest joint", lambda dq, qd: np.max(np.asarray(qd) / np.abs(dq), axis=1), None),
+        ("no absolute value", lambda dq, qd: np.min(np.where(dq == 0, np.inf, np.asarray(qd) / np.where(
+            dq == 0, 1.0, dq)), axis=1), "negative"),
+        ("ignores the per-joint limits", lambda dq, qd: velocity_cap(dq, np.min(qd)), None),
+    ],
+}
+
+CHECKS = list(REFERENCE)
+
+
+def _id(check) -> str:
+    return check.__name__
+
+
+def _source_lines(*objs) -> list[str]:
+    lines = []
+    for obj in objs:
+        try:
+            src = inspect.getsource(obj)
+        except (OSError, TypeError):
+            continue
+        lines += [ln.strip() for ln in src.splitlines() if len(ln.strip()) >= 16 and not ln.strip().startswith("#")]
+    return lines
+
+
+#: the package's reference implementations the checks compare with
+PACKAGE_SOURCES = _source_lines(
+    dc.DeltaRobot.ik, dc.DeltaRobot._ik_raw, dc.DeltaRobot.fk, dc.DeltaRobot.jacobian,
+    dc.DeltaRobot.constraint_matrices, dyn.gravity_vector, dyn.mass_matrix, dyn.energies,
+    pl.Rectangle.intersects_segments, pl._roadmap_from_nodes, tr._vlc_squared, tr._bound_coefficients, tr._bellman,
+    ex._roulette_reference, ex._rest_to_rest_reference, ex._vlc_reference, ex._ik_other_root,
+)
+
+
+def _assert_no_code(message: str, *solutions) -> None:
+    assert "def " not in message and "lambda" not in message
+    for line in PACKAGE_SOURCES + _source_lines(*solutions):
+        assert line not in message, f"the message shows the line {line!r}"
+
+
+# ====================================================================== the checks
+def test_every_chapter_has_three_checks():
+    assert sorted(ex.CHECKS) == [1, 2, 3, 4, 5]
+    for chapter, checks in ex.CHECKS.items():
+        assert len(checks) >= 3, chapter
+    assert {c for cs in ex.CHECKS.values() for c in cs} == set(CHECKS)
+    assert all(WRONG[c] for c in CHECKS)
+
+
+@pytest.mark.parametrize("check", CHECKS, ids=_id)
+def test_reference_solution_passes(check):
+    t0 = time.perf_counter()
+    result = check(REFERENCE[check])
+    elapsed = time.perf_counter() - t0
+    assert isinstance(result, ex.CheckResult)
+    assert result.passed, result.message
+    assert bool(result) and result.n_cases >= 4
+    assert result.message.startswith("Check passed: ")
+    assert str(result) == repr(result) == result.message
+    assert elapsed < 1.0, f"{check.__name__} took {elapsed:.2f} s"
+    _assert_no_code(result.message, REFERENCE[check])
+
+
+@pytest.mark.parametrize("check", list(PACKAGE), ids=_id)
+def test_package_implementation_passes(check):
+    result = check(PACKAGE[check])
+    assert result.passed, result.message
+
+
+@pytest.mark.parametrize(
+    "check, name, wrong, hint",
+    [(c, name, fn, hint) for c in CHECKS for name, fn, hint in WRONG[c]],
+    ids=[f"{c.__name__}-{name}" for c in CHECKS for name, _, _ in WRONG[c]],
+)
+def test_plausible_wrong_answer_fails_with_input_expected_and_got(check, name, wrong, hint):
+    result = check(wrong)
+    assert not result.passed
+    msg = result.message
+    assert msg.startswith("Not yet: ")
+    assert "for input " in msg, msg
+    assert "expected" in msg and "got" in msg, msg
+    assert "raised" not in msg, msg  # a wrong value, not a crash of the check
+    if hint:
+        assert hint in msg, msg
+    _assert_no_code(msg, REFERENCE[check], wrong)
+    with pytest.raises(ex.CheckFailure, match="^Not yet: "):
+        check(wrong, raise_on_failure=True)
+
+
+def _raiser(*args):
+    return 1 / 0
+
+
+def _not_implemented(*args):
+    raise NotImplementedError("your code here")
+
+
+@pytest.mark.parametrize("check", CHECKS, ids=_id)
+def test_exceptions_of_the_student_code_are_reported(check):
+    result = check(_raiser)
+    assert not result.passed
+    assert result.message.startswith("Not yet: for input ")
+    assert "raised ZeroDivisionError: division by zero" in result.message
+    with pytest.raises(ex.CheckFailure, match="ZeroDivisionError"):
+        check(_raiser, raise_on_failure=True)
+    todo = check(_not_implemented)
+    assert not todo.passed and "raised NotImplementedError" in todo.message and "skeleton" in todo.message
+
+
+@pytest.mark.parametrize("check", CHECKS, ids=_id)
+def test_odd_answers_are_reported(check):
+    for answer in (lambda *a: None, lambda *a: "forty-two", lambda *a: (1.0, 2.0, 3.0, 4.0, 5.0)):
+        result = check(answer)
+        assert not result.passed
+        assert result.message.startswith("Not yet: ") and "expected" in result.message and "got" in result.message
+    not_callable = check(3.0)
+    assert not not_callable.passed and "function" in not_callable.message
+
+
+@pytest.mark.parametrize("check", CHECKS, ids=_id)
+def test_checks_are_reproducible_and_seeded(check):
+    wrong = WRONG[check][0][1]
+    assert check(wrong).message == check(wrong).message
+    assert check(REFERENCE[check], seed=3).passed
+    assert not check(wrong, seed=3).passed
+
+
+def test_passed_check_does_not_raise():
+    assert ex.check_ik(ik, raise_on_failure=True).passed
+
+
+def test_student_input_is_not_modified_in_place():
+    def greedy(robot, p):  # modifies its argument
+        theta = ik(robot, p)
+        p *= 0.0
+        return theta
+
+    assert ex.check_ik(greedy).passed
+
+
+def test_result_display():
+    r = ex.CheckResult(True, "Check passed: fine.", 3)
+    assert repr(r) == "Check passed: fine." and bool(r)
+    with pytest.raises(AttributeError):
+        r.passed = False  # frozen
+
+    class Printer:  # the interface of IPython's pretty printer
+        def __init__(self):
+            self.parts = []
+
+        def text(self, s):
+            self.parts.append(s)
+
+    p = Printer()
+    r._repr_pretty_(p, False)
+    assert p.parts == ["Check passed: fine."]
+
+
+def test_ik_message_names_the_wrong_leg():
+    def one_leg_wrong(robot, p):
+        theta = ik(robot, p)
+        theta[1] = _other_root_ik(robot, p)[1]
+        return theta
+
+    msg = ex.check_ik(one_leg_wrong).message
+    assert "leg(s) [2]" in msg and "p = [" in msg
+
+
+# ====================================================================== the notebooks
+NB_DIR = Path(__file__).parent.parent / "notebooks"
+NOTEBOOKS = [NB_DIR / f"{stem}.ipynb" for stem in (
+    "01_delta_robot", "02_kinematics", "03_dynamics", "04_path_planning", "05_trajectory_optimization")]
+CHECK_CALL = re.compile(r"\b(check_\w+)\(")
+EXERCISE = re.compile(r"^`{3,}\{exercise\}", re.M)
+SOLUTION = re.compile(r"^`{3,}\{solution\}\s*(\S+)", re.M)
+
+
+def _section(path: Path) -> list:
+    nb = nbformat.read(path, as_version=4)
+    for i, cell in enumerate(nb.cells):
+        if cell.cell_type == "markdown" and re.search(r"^## Exercises\s*$", cell.source, re.M):
+            return nb.cells[i:]
+    raise AssertionError(f"{path.name} has no '## Exercises' heading")
+
+
+def _tags(cell) -> list:
+    return list(cell.metadata.get("tags", []))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_has_three_exercises_and_three_checked_ones(path):
+    cells = _section(path)
+    n_exercises = sum(len(EXERCISE.findall(c.source)) for c in cells if c.cell_type == "markdown")
+    assert n_exercises >= 3
+    checked = [c for c in cells if c.cell_type == "code" and CHECK_CALL.search(c.source)]
+    assert len(checked) >= 3
+    names = {m for c in checked for m in CHECK_CALL.findall(c.source)}
+    assert len(names) >= 3
+    assert names <= set(ex.__all__), names - set(ex.__all__)
+    chapter = int(path.name[:2])
+    assert {c.__name__ for c in ex.CHECKS[chapter]} <= names
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_solution_cells_are_tagged_and_carry_their_skeleton(path):
+    cells = _section(path)
+    solutions = [c for c in cells if c.cell_type == "code" and "solution" in _tags(c)]
+    assert len(solutions) >= 3
+    for cell in solutions:
+        assert "hide-cell" in _tags(cell)
+        assert cell.outputs == [] and cell.execution_count is None
+        skeleton = cell.metadata["deltacourse"]["skeleton"]
+        assert isinstance(skeleton, str) and skeleton.strip()
+        compile(skeleton, f"{path.name}:{cell.id}", "exec")
+        assert set(CHECK_CALL.findall(cell.source)) == set(CHECK_CALL.findall(skeleton))
+    for cell in cells:  # only solution cells carry checks
+        if cell.cell_type == "code" and CHECK_CALL.search(cell.source):
+            assert "solution" in _tags(cell)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_exercise_has_a_solution_in_its_own_cell(path):
+    cells = _section(path)
+    labels = [m for c in cells for m in re.findall(r"^:label:\s*(\S+)", c.source, re.M)
+              if c.cell_type == "markdown"]
+    solved = [m for c in cells for m in SOLUTION.findall(c.source) if c.cell_type == "markdown"]
+    assert labels and sorted(labels) == sorted(solved)
+    for cell in cells:
+        if cell.cell_type == "markdown" and SOLUTION.search(cell.source):
+            assert not EXERCISE.search(cell.source), "an {exercise} shares a cell with a {solution}"
+            assert ":class: dropdown" in cell.source
+
+
+def _skeletons(path):
+    return [c.metadata["deltacourse"]["skeleton"] for c in _section(path)
+            if c.cell_type == "code" and "solution" in _tags(c)]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_skeletons_run_and_report_not_yet(path):
+    ran = 0
+    for skeleton in _skeletons(path):
+        if not CHECK_CALL.search(skeleton):
+            continue
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            exec(compile(skeleton, path.name, "exec"), {"__name__": "__skeleton__"})  # noqa: S102
+        text = out.getvalue()
+        assert "Not yet:" in text and "NotImplementedError" in text, text
+        ran += 1
+    assert ran >= 3
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_student_edition_shows_no_solution_code(path):
+    """Strip as the student edition does; nothing of a solution cell's own code may remain."""
+    cells = _section(path)
+    kept, removed = [], []
+    for cell in cells:
+        if cell.cell_type == "code" and "solution" in _tags(cell):
+            removed.append(cell)
+            kept.append(cell.metadata["deltacourse"]["skeleton"])
+        elif cell.cell_type == "markdown" and SOLUTION.search(cell.source):
+            removed.append(cell)
+        else:
+            kept.append(cell.source)
+    text = "\n".join(kept)
+    for cell in removed:
+        if cell.cell_type != "code":
+            continue
+        skeleton = cell.metadata["deltacourse"]["skeleton"]
+        for line in cell.source.splitlines():
+            line = line.strip()
+            if len(line) < 20 or line.startswith("#") or line in skeleton:
+                continue
+            assert line not in text, f"{path.name}: the student edition shows the solution line {line!r}"
