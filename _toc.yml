@@ -14,6 +14,10 @@ parts:
     chapters:
       - file: notebooks/04_path_planning
       - file: notebooks/05_trajectory_optimization
+      - file: notebooks/06_sppto
+  - caption: Looking back
+    chapters:
+      - file: notebooks/07_summary
   - caption: Reference
     chapters:
       - file: book/glossary
