@@ -1,4 +1,4 @@
-"""The exercise checks (deltacourse.exercises) and the exercise sections of notebooks 01-05.
+"""The exercise checks (deltacourse.exercises) and the exercise sections of notebooks 01-06.
 
 For every check: the reference solution (as in the notebooks' solution cells) passes; plausible wrong
 answers fail with a message that names the input and gives the expected and the returned value; a
@@ -26,6 +26,7 @@ import deltacourse as dc
 from deltacourse import dynamics as dyn
 from deltacourse import exercises as ex
 from deltacourse import planning as pl
+from deltacourse import sppto as sp
 from deltacourse import trajectory as tr
 
 PHI = np.deg2rad([0.0, 120.0, 240.0])
@@ -184,6 +185,36 @@ def velocity_cap(dq, qdot_max):
         return np.min(np.asarray(qdot_max) / np.abs(dq), axis=1)
 
 
+def generalized_force(robot, p, tau):
+    J = robot.jacobian(robot.ik(p))
+    return np.linalg.solve(J.T, tau)
+
+
+def unknown_count(n, n_obstacles):
+    unknowns = 3 * (n - 1) + 3 * n + n + 2 * n * n_obstacles
+    equalities = 3 * (n + 1)
+    line_inequalities = n_obstacles * n * (2 + 4)
+    return unknowns, equalities, line_inequalities
+
+
+def separates(a, b, segment, obstacle, clearance):
+    a = np.asarray(a, dtype=float)
+    near = np.min(np.asarray(segment, dtype=float) @ a) - b
+    if isinstance(obstacle, pl.Circle):
+        far = a @ np.asarray(obstacle.center) + obstacle.radius - b
+    else:
+        far = np.max(obstacle.corners @ a) - b
+    return bool(near >= clearance and far <= 0)
+
+
+def path_cost(points, h, weight_length=1.0, weight_time=1.0):
+    points = np.asarray(points, dtype=float)
+    n = len(points) - 1
+    length = np.linalg.norm(np.diff(points, axis=0), axis=1).sum()
+    total_time = n * h if np.ndim(h) == 0 else np.sum(h)
+    return weight_length * length + weight_time * total_time
+
+
 REFERENCE = {
     ex.check_home_height: home_height,
     ex.check_lumped_masses: lumped_masses,
@@ -202,6 +233,10 @@ REFERENCE = {
     ex.check_bellman_step: bellman_step,
     ex.check_double_integrator: rest_to_rest,
     ex.check_joint_velocity_cap: velocity_cap,
+    ex.check_generalized_force: generalized_force,
+    ex.check_unknown_count: unknown_count,
+    ex.check_separating_line: separates,
+    ex.check_path_cost: path_cost,
 }
 
 #: the package's own implementations pass too (they are what the checks compare with)
@@ -217,6 +252,7 @@ PACKAGE = {
     ex.check_energies: dyn.energies,
     ex.check_segment_rectangle: lambda a, b, lo, hi: bool(pl.Rectangle(lo, hi).intersects_segments([a], [b])[0]),
     ex.check_min_distance: lambda path, obs: float(min(o.segment_distance(path[:-1], path[1:]).min() for o in obs)),
+    ex.check_generalized_force: lambda robot, p, tau: sp.generalized_force(robot, p, p, tau),
 }
 
 
@@ -305,6 +341,38 @@ def _vlc_max_cap(m, c, g, tau_max):
 def _gravity_column(robot, theta):
     J = robot.jacobian(theta)
     return robot.m_nt * robot.g * J[:, 2] - robot.g * robot.r_gb * robot.m_arm * np.cos(theta)
+
+
+def _force_matrix(robot, p):
+    return robot.jacobian(robot.ik(p))
+
+
+def _separates_either_side(a, b, segment, obstacle, clearance):
+    a = np.asarray(a, dtype=float)
+    return separates(a, b, segment, obstacle, clearance) or separates(-a, -b, segment, obstacle, clearance)
+
+
+def _separates_disc_by_centre(a, b, segment, obstacle, clearance):
+    if isinstance(obstacle, pl.Circle):
+        obstacle = pl.Circle(obstacle.center, 1e-300)
+    return separates(a, b, segment, obstacle, clearance)
+
+
+def _separates_ends_only(a, b, segment, obstacle, clearance):
+    return bool(np.min(np.asarray(segment) @ np.asarray(a)) - b >= clearance)
+
+
+def _separates_clearance_both_sides(a, b, segment, obstacle, clearance):
+    a = np.asarray(a, dtype=float)
+    if isinstance(obstacle, pl.Circle):
+        far = a @ np.asarray(obstacle.center) + obstacle.radius - b
+    else:
+        far = np.max(obstacle.corners @ a) - b
+    return separates(a, b, segment, obstacle, clearance) and bool(far <= -clearance)
+
+
+def _xy_path_cost(points, h, wl, wt):
+    return path_cost(np.asarray(points)[:, :2], h, wl, wt)
 
 
 WRONG = {  # check -> [(name, wrong function, a fragment of the hint it should get, or None)]
@@ -415,6 +483,44 @@ WRONG = {  # check -> [(name, wrong function, a fragment of the hint it should g
             dq == 0, 1.0, dq)), axis=1), "negative"),
         ("ignores the per-joint limits", lambda dq, qd: velocity_cap(dq, np.min(qd)), None),
     ],
+    ex.check_generalized_force: [
+        ("J^{-1} instead of J^{-T}", lambda r, p, t: np.linalg.solve(_force_matrix(r, p), t), "without the transpose"),
+        ("J^T tau (the static map used the wrong way)", lambda r, p, t: _force_matrix(r, p).T @ t, "tau = J^T F"),
+        ("J tau", lambda r, p, t: _force_matrix(r, p) @ t, "this is J tau"),
+        ("wrong sign", lambda r, p, t: -generalized_force(r, p, t), "sign"),
+        ("evaluated at the home position", lambda r, p, t: generalized_force(r, [0.0, 0.0, r.home_z], t), None),
+    ],
+    ex.check_unknown_count: [
+        ("node-only lines", lambda n, k: (7 * n - 3 + 2 * (n - 1) * k, 3 * (n + 1), 5 * (n - 1) * k), "node-only"),
+        ("start and goal counted as unknowns", lambda n, k: (unknown_count(n, k)[0] + 6, *unknown_count(n, k)[1:]),
+         "given, not unknowns"),
+        ("no rest conditions", lambda n, k: (unknown_count(n, k)[0], 3 * (n - 1), unknown_count(n, k)[2]),
+         "rest conditions"),
+        ("lines forgotten", lambda n, k: (7 * n - 3, 3 * (n + 1), 6 * n * k), "separating lines are unknowns"),
+        ("three unknowns per line", lambda n, k: (7 * n - 3 + 3 * n * k, 3 * (n + 1), 6 * n * k), "two unknowns"),
+        ("one common time step", lambda n, k: (6 * n - 2 + 2 * n * k, 3 * (n + 1), 6 * n * k), "own time step"),
+        ("corners only", lambda n, k: (*unknown_count(n, k)[:2], 4 * n * k), "end nodes"),
+        ("a list of two", lambda n, k: list(unknown_count(n, k)[:2]), "three integers"),
+    ],
+    ex.check_separating_line: [
+        ("touching counted as collision", lambda a, b, seg, o, c: separates(a, b, seg, o, c + 1e-12)
+         and separates(a, b - 1e-12, seg, o, c), "touching is allowed"),
+        ("ignores the clearance", lambda a, b, seg, o, c: separates(a, b, seg, o, 0.0), "keep the clearance"),
+        ("either side of the line", _separates_either_side, "points towards the obstacle"),
+        ("the disc by its centre", _separates_disc_by_centre, "reaches r beyond its centre"),
+        ("the end points only", _separates_ends_only, None),
+        ("clearance on the obstacle's side too", _separates_clearance_both_sides, None),
+    ],
+    ex.check_path_cost: [
+        ("a common step counted once", lambda pts, h, wl, wt: path_cost(pts, np.atleast_1d(h), wl, wt),
+         "the time is n h"),
+        ("straight from start to goal", lambda pts, h, wl, wt: path_cost(np.asarray(pts)[[0, -1]], h, wl, wt)
+         if np.ndim(h) else path_cost(np.asarray(pts)[[0, -1]], (len(pts) - 1) * h, wl, wt), "straight distance"),
+        ("the xy-projection only", _xy_path_cost, "projection"),
+        ("weights swapped", lambda pts, h, wl, wt: path_cost(pts, h, wt, wl), "swapped"),
+        ("squared segment lengths", lambda pts, h, wl, wt: wl * np.sum(np.diff(pts, axis=0) ** 2)
+         + wt * (path_cost(pts, h, 0.0, 1.0)), None),
+    ],
 }
 
 CHECKS = list(REFERENCE)
@@ -441,6 +547,8 @@ PACKAGE_SOURCES = _source_lines(
     dc.DeltaRobot.constraint_matrices, dyn.gravity_vector, dyn.mass_matrix, dyn.energies,
     pl.Rectangle.intersects_segments, pl._roadmap_from_nodes, tr._vlc_squared, tr._bound_coefficients, tr._bellman,
     ex._roulette_reference, ex._rest_to_rest_reference, ex._vlc_reference, ex._ik_other_root,
+    sp.generalized_force, sp._force_function, ex._sppto_counts_reference, ex._support, ex._line_margins,
+    ex._path_cost_reference,
 )
 
 
@@ -452,7 +560,7 @@ def _assert_no_code(message: str, *solutions) -> None:
 
 # ====================================================================== the checks
 def test_every_chapter_has_three_checks():
-    assert sorted(ex.CHECKS) == [1, 2, 3, 4, 5]
+    assert sorted(ex.CHECKS) == [1, 2, 3, 4, 5, 6]
     for chapter, checks in ex.CHECKS.items():
         assert len(checks) >= 3, chapter
     assert {c for cs in ex.CHECKS.values() for c in cs} == set(CHECKS)
@@ -581,7 +689,8 @@ def test_ik_message_names_the_wrong_leg():
 # ====================================================================== the notebooks
 NB_DIR = Path(__file__).parent.parent / "notebooks"
 NOTEBOOKS = [NB_DIR / f"{stem}.ipynb" for stem in (
-    "01_delta_robot", "02_kinematics", "03_dynamics", "04_path_planning", "05_trajectory_optimization")]
+    "01_delta_robot", "02_kinematics", "03_dynamics", "04_path_planning", "05_trajectory_optimization",
+    "06_sppto")]
 CHECK_CALL = re.compile(r"\b(check_\w+)\(")
 EXERCISE = re.compile(r"^`{3,}\{exercise\}", re.M)
 SOLUTION = re.compile(r"^`{3,}\{solution\}\s*(\S+)", re.M)
@@ -686,3 +795,65 @@ def test_student_edition_shows_no_solution_code(path):
             if len(line) < 20 or line.startswith("#") or line in skeleton:
                 continue
             assert line not in text, f"{path.name}: the student edition shows the solution line {line!r}"
+
+
+# ====================================================================== chapter 6: the references are the package's
+@pytest.mark.parametrize("n, n_obstacles", [(2, 0), (3, 1), (5, 2)])
+def test_unknown_count_reference_is_the_size_of_the_built_program(n, n_obstacles):
+    robot = dc.DeltaRobot()
+    rects = (pl.Rectangle((0.0, 0.0), (0.02, 0.02)), pl.Rectangle((-0.05, 0.03), (-0.03, 0.06)))[:n_obstacles]
+    nlp = sp._build(robot, n, rects, 0.0, 1.0, 1.0, False, 2.0, "segments", ())
+    unknowns, equalities, lines = ex._sppto_counts_reference(n, n_obstacles)
+    assert nlp["solver"].size_in(0) == (unknowns, 1)
+    assert int(np.sum(nlp["lbg"] == nlp["ubg"])) == equalities
+    assert int(np.sum(nlp["lbg"] != nlp["ubg"])) == lines + 2 * n  # besides the lines: the step-ratio bounds
+
+
+def test_path_cost_reference_reproduces_the_cost_of_sppto_solutions():
+    robot = dc.DeltaRobot()
+    start, goal = [-0.08, -0.08, -0.34042], [0.08, 0.08, -0.34042]
+    square = pl.Rectangle((0.0, 0.0), (0.02, 0.02))
+    for kw in ({"equal_steps": True}, {"weight_length": 2.0}):
+        sol = sp.sppto(robot, start, goal, [square], n=6, ipopt_options={"max_iter": 30}, **kw)
+        w_len = kw.get("weight_length", 1.0)
+        assert ex._path_cost_reference(sol.points, sol.h, w_len, 1.0) == pytest.approx(sol.cost, rel=1e-12)
+        assert path_cost(sol.points, sol.h, w_len, 1.0) == pytest.approx(sol.cost, rel=1e-12)
+        if kw.get("equal_steps"):
+            assert ex._path_cost_reference(sol.points, float(sol.h[0]), w_len, 1.0) == pytest.approx(sol.cost)
+
+
+def test_separating_line_reference_says_the_segment_keeps_the_clearance():
+    """Separating-hyperplane duality: the widest strip over all directions is the segment's distance."""
+    from scipy.optimize import minimize_scalar
+
+    rng = np.random.default_rng(1)
+    ang = np.linspace(0.0, 2 * np.pi, 3600, endpoint=False)
+    step = ang[1] - ang[0]
+    n_free = 0
+    for obstacle in ex._random_obstacles(rng, 6, box=0.05):
+        for _ in range(10):
+            seg = rng.uniform(-0.08, 0.08, (2, 2))
+
+            def strip(t):  # the largest clearance for which a line of direction t separates
+                a = np.array([np.cos(t), np.sin(t)])
+                return ex._line_margins(a, ex._support(obstacle, a), seg, obstacle, 0.0)[0]
+
+            grid = np.column_stack([np.cos(ang), np.sin(ang)])  # the package's support function on a grid
+            best = ang[int(np.argmax(np.min(seg @ grid.T, axis=0) - sp._obstacle_support(obstacle, grid)))]
+            widest = -minimize_scalar(lambda t: -strip(t), bounds=(best - step, best + step), method="bounded",
+                                      options={"xatol": 1e-12}).fun
+            d = float(obstacle.segment_distance(seg[:1], seg[1:])[0])
+            if d > 0:
+                n_free += 1
+                assert widest == pytest.approx(d, abs=1e-8)
+            else:
+                assert widest <= 1e-12
+    assert n_free >= 20
+
+
+def test_chapter_6_wrong_answers_get_their_hints():
+    assert "J^{-T}" in ex.check_generalized_force(WRONG[ex.check_generalized_force][0][1]).message
+    touching = ex.check_separating_line(WRONG[ex.check_separating_line][0][1]).message
+    assert "expected True" in touching and "got False" in touching
+    node_only = ex.check_unknown_count(WRONG[ex.check_unknown_count][0][1]).message
+    assert "n = 10, n_obstacles = 1" in node_only and "(87, 33, 60)" in node_only and "(85, 33, 45)" in node_only
