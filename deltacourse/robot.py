@@ -635,6 +635,25 @@ def fk_symbolic(robot: DeltaRobot, theta):
     return p
 
 
+def ik_coefficients(robot: DeltaRobot, p, i: int):
+    """``(a, b, K)`` of leg ``i``'s closure ``a cos(theta_i) + b sin(theta_i) = K`` (3.2).
+
+    Works on NumPy numbers and on CasADi expressions alike (``p`` indexable as ``p[0], p[1], p[2]``):
+    in the frame of arm ``i`` the plate is at ``(x, y, z)``, ``d = R_A - R_B - x``, ``a = 2 L_A d``,
+    ``b = 2 L_A z``, ``K = L_B^2 - L_A^2 - d^2 - y^2 - z^2``.
+
+    >>> a, b, k = ik_coefficients(DeltaRobot(), [0.0, 0.0, DeltaRobot().home_z], 0)
+    >>> bool(np.isclose(a, k))   # theta = 0 solves a cos(theta) + b sin(theta) = K
+    True
+    """
+    c, s = float(np.cos(PHI[i])), float(np.sin(PHI[i]))
+    x = p[0] * c + p[1] * s
+    y = -p[0] * s + p[1] * c
+    z = p[2]
+    d = robot.ra - robot.rb - x
+    return 2 * robot.la * d, 2 * robot.la * z, robot.lb**2 - robot.la**2 - d**2 - y**2 - z**2
+
+
 def ik_symbolic(robot: DeltaRobot, p):
     """Inverse kinematics as a CasADi expression (working mode, valid inside the reachable set).
 
@@ -651,14 +670,7 @@ def ik_symbolic(robot: DeltaRobot, p):
 
     out = []
     for i in range(3):
-        c, s = float(np.cos(PHI[i])), float(np.sin(PHI[i]))
-        x = p[0] * c + p[1] * s
-        y = -p[0] * s + p[1] * c
-        z = p[2]
-        d = robot.ra - robot.rb - x
-        a = 2 * robot.la * d
-        b = 2 * robot.la * z
-        k = robot.lb**2 - robot.la**2 - d**2 - y**2 - z**2
+        a, b, k = ik_coefficients(robot, p, i)
         rho = ca.sqrt(a**2 + b**2)
         # working mode: theta = atan2(b, a) + acos(K / rho) has the larger cos when b < 0 ... choose
         # the branch analytically: cos(alpha +- beta) larger <=> -+ sin(alpha) sin(beta) larger,

@@ -93,7 +93,7 @@ from scipy.interpolate import CubicSpline
 from .dmoc import DEFAULT_IPOPT_OPTIONS, DiscreteMechanics, _ipopt_options, discrete_inverse_dynamics, discretize
 from .dmoc import node_velocities as _dmoc_node_velocities
 from .planning import Circle, Polygon, Rectangle, _as_obstacles, ga, is_collision_free, shortest_path
-from .robot import PHI, DeltaRobot, UnreachableError, ik_symbolic
+from .robot import DeltaRobot, UnreachableError, ik_coefficients, ik_symbolic
 
 __all__ = [
     "THESIS_GUESSES",
@@ -258,13 +258,8 @@ def _reach_ratio(robot: DeltaRobot, p):
     """``K_i / rho_i`` of the closed-form inverse kinematics per leg (|.| <= 1 where reachable)."""
     out = []
     for i in range(3):
-        c, s = float(np.cos(PHI[i])), float(np.sin(PHI[i]))
-        x = p[0] * c + p[1] * s
-        y = -p[0] * s + p[1] * c
-        z = p[2]
-        d = robot.ra - robot.rb - x
-        k = robot.lb**2 - robot.la**2 - d**2 - y**2 - z**2
-        out.append(k / (2 * robot.la * ca.sqrt(d**2 + z**2)))
+        a, b, k = ik_coefficients(robot, p, i)
+        out.append(k / ca.sqrt(a**2 + b**2))
     return ca.vertcat(*out)
 
 
