@@ -56,3 +56,18 @@ def test_cli_writes_student_notebooks(tmp_path):
     out = tmp_path / "student"
     subprocess.run([sys.executable, str(ROOT / "tools" / "editions.py"), "notebooks", "--out", str(out)], check=True)
     assert sorted(p.name for p in out.glob("*.ipynb")) == [p.name for p in NOTEBOOKS]
+
+
+def test_keep_outputs_for_the_students_book():
+    nb = {
+        "cells": [
+            {"cell_type": "code", "id": "a", "metadata": {}, "execution_count": 1, "source": "x = 1",
+             "outputs": [{"output_type": "stream", "name": "stdout", "text": "shown"}]},
+            {"cell_type": "code", "id": "b", "metadata": {"tags": ["solution"]}, "execution_count": 2,
+             "source": "secret()", "outputs": [{"output_type": "stream", "name": "stdout", "text": "hidden"}]},
+        ],
+        "metadata": {}, "nbformat": 4, "nbformat_minor": 5,
+    }
+    kept = editions.student_notebook(nb, keep_outputs=True)
+    assert [c["id"] for c in kept["cells"]] == ["a"] and kept["cells"][0]["outputs"]
+    assert not editions.student_notebook(nb)["cells"][0]["outputs"]

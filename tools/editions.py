@@ -48,8 +48,12 @@ def strip_solution_directives(markdown: str) -> str:
     return "\n".join(out).strip("\n")
 
 
-def student_notebook(nb: dict) -> dict:
-    """Return a copy of a notebook (as JSON dict) with the solutions removed and outputs cleared."""
+def student_notebook(nb: dict, keep_outputs: bool = False) -> dict:
+    """Return a copy of a notebook (as JSON dict) with the solutions removed.
+
+    Outputs are cleared unless ``keep_outputs`` (used to build the students' book from the
+    lecturer's executed notebooks without running them again).
+    """
     nb = copy.deepcopy(nb)
     cells = []
     for cell in nb["cells"]:
@@ -74,7 +78,7 @@ def student_notebook(nb: dict) -> dict:
             if not source.strip():
                 continue
             cell["source"] = source
-        if cell["cell_type"] == "code":
+        if cell["cell_type"] == "code" and not keep_outputs:
             cell["outputs"] = []
             cell["execution_count"] = None
         cells.append(cell)
@@ -82,20 +86,35 @@ def student_notebook(nb: dict) -> dict:
     return nb
 
 
-def write_student_notebooks(src: Path, out: Path) -> list[Path]:
+def write_student_notebooks(src: Path, out: Path, keep_outputs: bool = False) -> list[Path]:
     """Write the student edition of every notebook in ``src`` into ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for path in sorted(src.glob("*.ipynb")):
-        nb = student_notebook(json.loads(path.read_text()))
+        nb = student_notebook(json.loads(path.read_text()), keep_outputs=keep_outputs)
         target = out / path.name
         target.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n")
         written.append(target)
     return written
 
 
+def _executed_notebooks() -> Path | None:
+    """The lecturer build's executed notebooks, if they are there and newer than every source."""
+    executed = ROOT / "_build" / "jupyter_execute" / "notebooks"
+    sources = sorted((ROOT / "notebooks").glob("*.ipynb"))
+    for src in sources:
+        done = executed / src.name
+        if not done.exists() or done.stat().st_mtime < src.stat().st_mtime:
+            return None
+    return executed if sources else None
+
+
 def write_student_book_source(out: Path) -> Path:
-    """A copy of the book's source with student notebooks and solutions hidden by sphinx-exercise."""
+    """A copy of the book's source with student notebooks and solutions hidden by sphinx-exercise.
+
+    When the lecturer's book has just been built, its executed notebooks are reused (solutions
+    removed, outputs kept) and the students' book is built without executing them again.
+    """
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
@@ -107,8 +126,13 @@ def write_student_book_source(out: Path) -> Path:
     config = (ROOT / "_config.yml").read_text()
     config = config.replace('title: "', 'title: "(Student edition) ', 1)
     config = config.replace("  config:\n", "  config:\n    hide_solutions: true\n", 1)
+    executed = _executed_notebooks()
+    if executed is not None:
+        config = config.replace("execute_notebooks: force", 'execute_notebooks: "off"', 1)
+        write_student_notebooks(executed, out / "notebooks", keep_outputs=True)
+    else:
+        write_student_notebooks(ROOT / "notebooks", out / "notebooks")
     (out / "_config.yml").write_text(config)
-    write_student_notebooks(ROOT / "notebooks", out / "notebooks")
     return out
 
 
@@ -124,7 +148,9 @@ def main(argv: list[str] | None = None) -> int:
         paths = write_student_notebooks(ROOT / "notebooks", args.out)
         print(f"wrote {len(paths)} student notebooks to {args.out}")
     else:
-        print(f"student book source in {write_student_book_source(args.out)}")
+        src = write_student_book_source(args.out)
+        how = "reusing the lecturer build's outputs" if _executed_notebooks() else "to be executed"
+        print(f"student book source in {src} ({how})")
     return 0
 
 
