@@ -2,7 +2,7 @@
 
 Run after ``make book`` (``make browser-test`` does both and installs Debian's chromium if it is
 missing). Every chapter page must load without a single failed or outside request, show typeset
-math, and have each meshcat scene present with its animation moving.
+math and the widgets' static views, and have each meshcat scene present with its animation moving.
 """
 
 from __future__ import annotations
@@ -76,6 +76,10 @@ def test_page_offline(browser, page):
     if "\\(" in source or "\\[" in source or 'class="math' in source:
         tab.wait_for_function("document.querySelectorAll('mjx-container').length > 0", timeout=30000)
         assert tab.evaluate("document.querySelectorAll('mjx-container').length") > 0
+
+    # widgets: their static views, drawn by the vendored HTML manager
+    if "application/vnd.jupyter.widget-view+json" in source:
+        tab.wait_for_function("document.querySelectorAll('.jupyter-widgets').length > 0", timeout=30000)
 
     # meshcat scenes: the iframe, its canvas, every command replayed, and the picture changing
     frames = tab.query_selector_all("iframe.deltacourse-meshcat")
