@@ -22,11 +22,10 @@ from __future__ import annotations
 import numpy as np
 
 from .paths import CartesianPath
+from .planning import WORKSPACE_XY  # the x-y box of Table 3.1, defined once
 
 __all__ = ["planning", "sppto", "spiral_path", "path2", "thesis_table", "WORKSPACE_XY"]
 
-#: The x, y box of the workspace of Table 3.1 in m, ``((xmin, xmax), (ymin, ymax))``
-WORKSPACE_XY = ((-0.11074, 0.11074), (-0.11074, 0.11074))
 
 _START_2D = (-0.08, -0.08)
 _GOAL_2D = (0.08, 0.08)
