@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
@@ -90,11 +91,13 @@ def test_page_offline(browser, page):
         frame.wait_for_selector("#meshcat-pane[data-meshcat-ready] canvas", timeout=30000)
         if int(element.get_attribute("data-meshcat-frames") or 0) < 2:
             continue  # a static pose
-        shots = [element.screenshot()]
-        for pause in (230, 370, 610):
-            tab.wait_for_timeout(pause)
-            shots.append(element.screenshot())
-        assert len(set(shots)) > 1, f"{page.name}: a meshcat animation does not move"
+        # screenshots back to back for a few seconds: a loop may hold its last pose for most of
+        # its period, so a few samples at fixed pauses can all land in the hold
+        first, moved, deadline = element.screenshot(), False, time.monotonic() + 6.0
+        while not moved and time.monotonic() < deadline:
+            tab.wait_for_timeout(37)
+            moved = element.screenshot() != first
+        assert moved, f"{page.name}: a meshcat animation does not move"
 
     tab.close()
     assert not outside, f"{page.name} asked the network for: {outside}"
