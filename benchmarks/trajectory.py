@@ -14,7 +14,6 @@ Run:  python benchmarks/trajectory.py [--quick]
 from __future__ import annotations
 
 import argparse
-import logging
 import time
 
 import numpy as np
@@ -22,51 +21,7 @@ import numpy as np
 from deltacourse import DeltaRobot, examples
 from deltacourse.trajectory import dmoc, dp_joint, dp_path, evaluate_dense, phase_plane, select_reference_joint
 
-
-def toppra_solver(robot: DeltaRobot, jp):
-    """A function n -> (traversal time, wall time) solving the same problem with toppra."""
-    import toppra as ta
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
-
-    logging.getLogger("toppra").setLevel(logging.ERROR)
-
-    class WrappedPath(ta.interpolator.AbstractGeometricPath):
-        """The course's JointPath as a toppra path (q, q', q'' by arc length); one evaluation per grid."""
-
-        def __init__(self):
-            self._cache = (None, None)
-
-        def __call__(self, s, order=0):
-            s = np.atleast_1d(np.asarray(s, dtype=float))
-            key = s.tobytes()
-            if self._cache[0] != key:
-                self._cache = (key, jp.derivatives(s))
-            return self._cache[1][order]
-
-        @property
-        def dof(self):
-            return 3
-
-        @property
-        def path_interval(self):
-            return np.array([0.0, jp.length])
-
-    def solve(n: int):
-        t0 = time.perf_counter()
-        torque = constraint.JointTorqueConstraint(
-            lambda q, qd, qdd: robot.inverse_dynamics(q, qd, qdd),
-            np.array([[-robot.tau_max, robot.tau_max]] * 3),
-            np.zeros(3),
-            discretization_scheme=constraint.DiscretizationType.Interpolation,
-        )
-        grid = np.linspace(0.0, jp.length, n + 1)
-        inst = algo.TOPPRA([torque], WrappedPath(), gridpoints=grid, parametrizer="ParametrizeConstAccel")
-        _, sd, _ = inst.compute_parameterization(0.0, 0.0)
-        wall = time.perf_counter() - t0
-        return float(np.sum(2 * np.diff(grid) / (sd[:-1] + sd[1:]))), wall, float(np.max(sd))
-
-    return solve
+from toppra_reference import toppra_solver  # the same directory
 
 
 def timed(fn, *args, **kw):

@@ -7,7 +7,8 @@ discretization enforces the limits at both ends of every interval with constant 
 course's methods (its default ``Collocation`` would let torques exceed the limits between nodes).
 """
 
-import logging
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,6 +27,9 @@ from deltacourse.trajectory import (
     velocity_limit_curve,
 )
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+from toppra_reference import toppra_solver  # noqa: E402  (shared with the benchmark)
+
 ROBOT = DeltaRobot()
 TAU = ROBOT.tau_max
 
@@ -33,35 +37,9 @@ TAU = ROBOT.tau_max
 # ---------------------------------------------------------------------- the independent reference
 def toppra_time(jp, n: int, tau_max: float = TAU):
     """Time-optimal traversal time of ``jp`` by toppra on ``n + 1`` equally spaced gridpoints."""
-    ta = pytest.importorskip("toppra")
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
-
-    logging.getLogger("toppra").setLevel(logging.ERROR)
-
-    class WrappedPath(ta.interpolator.AbstractGeometricPath):
-        def __call__(self, s, order=0):
-            return jp.derivatives(np.atleast_1d(s))[order]
-
-        @property
-        def dof(self):
-            return 3
-
-        @property
-        def path_interval(self):
-            return np.array([0.0, jp.length])
-
-    torque = constraint.JointTorqueConstraint(
-        lambda q, qd, qdd: ROBOT.inverse_dynamics(q, qd, qdd),
-        np.array([[-tau_max, tau_max]] * 3),
-        np.zeros(3),
-        discretization_scheme=constraint.DiscretizationType.Interpolation,
-    )
-    grid = np.linspace(0.0, jp.length, n + 1)
-    inst = algo.TOPPRA([torque], WrappedPath(), gridpoints=grid, parametrizer="ParametrizeConstAccel")
-    _, sd, _ = inst.compute_parameterization(0.0, 0.0)
-    assert sd is not None and np.all(np.isfinite(sd))
-    return float(np.sum(2 * np.diff(grid) / (sd[:-1] + sd[1:]))), sd
+    pytest.importorskip("toppra")
+    total, _, sd = toppra_solver(ROBOT, jp, tau_max)(n)
+    return total, sd
 
 
 def smooth_random_paths(count: int = 3, max_curvature: float = 100.0):
