@@ -63,7 +63,7 @@ steps the DMOC solution hits it (here exactly, see the tests):
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property, lru_cache
 from typing import Any, Callable, Mapping
 
@@ -88,6 +88,8 @@ __all__ = [
     "solve_rest_to_rest",
     "solve_path",
     "solve_fixed_nodes",
+    "solve_on_path",
+    "solve_along_path",
 ]
 
 Lagrangian = Callable[[Any, Any], Any]
@@ -687,6 +689,12 @@ class DMOCSolution:
     controls : str
         ``"interval"`` (``u`` has n rows, constant on each interval, (5.61)) or ``"node"``
         (``u`` has n+1 rows, trapezoidal forces; :func:`solve_fixed_nodes` and :func:`solve_path` only).
+    s : (n+1,) or None
+        :func:`solve_on_path` and :func:`solve_along_path` only: the path parameters of the nodes,
+        ``q_k = f(s_k)``, which are unknowns of that problem.
+    rounds : int
+        :func:`solve_on_path` only: how many NLPs the moving windows took (1 when no window bound
+        was active at the first solution).
     """
 
     total_time: float
@@ -702,6 +710,8 @@ class DMOCSolution:
     max_residual: float = float("nan")
     objective: str = "time"
     controls: str = "interval"
+    s: np.ndarray | None = None
+    rounds: int = 1
 
     @property
     def t(self) -> np.ndarray:
@@ -1353,4 +1363,259 @@ def solve_fixed_nodes(
     h_opt = xs[dof * nu :] * hg
     return _solution(
         sys, qa, u_opt, h_opt, float(np.sum(h_opt)), stats, build_expr + t_nlp, t_solve, "time", controls
+    )
+
+
+# ============================================================ along a given path, nodes free on it
+#: degree of the local Chebyshev interpolants of the path in :func:`solve_on_path` (raised if needed)
+_WINDOW_DEGREE = 9
+#: a window counts as active when a node ends this close to its edge (in units of the half-width)
+_WINDOW_EDGE = 0.98
+
+
+@lru_cache(maxsize=8)
+def _clenshaw_function(degree: int, dof: int) -> ca.Function:
+    """``f(x, c) = sum_j c_j T_j(x)`` for ``x`` in [-1, 1] and coefficients ``c`` ((degree+1) x dof)."""
+    x = ca.SX.sym("x")
+    c = ca.SX.sym("c", degree + 1, dof)
+    b1, b2 = ca.SX.zeros(1, dof), ca.SX.zeros(1, dof)
+    for j in range(degree, 0, -1):
+        b1, b2 = 2 * x * b1 - b2 + c[j, :], b1
+    return ca.Function("chebyshev", [x, c], [(x * b1 - b2 + c[0, :]).T])
+
+
+def _window_interpolants(curve, lo: np.ndarray, hi: np.ndarray, tol: float):
+    """Chebyshev interpolants of ``curve`` on every window ``[lo_k, hi_k]``; ``(coefficients, degree)``.
+
+    The degree starts at :data:`_WINDOW_DEGREE` and doubles until the interpolant matches the curve
+    to ``tol`` at 41 test points per window (ValueError after degree 36).
+    """
+    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    degree = _WINDOW_DEGREE
+    while True:
+        x = np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))  # Chebyshev points
+        vals = np.asarray(curve((mid[:, None] + half[:, None] * x).ravel()), dtype=float)
+        dof = vals.shape[1]
+        vals = vals.reshape(len(mid), degree + 1, dof)
+        V = np.polynomial.chebyshev.chebvander(x, degree)  # (degree+1) x (degree+1)
+        coef = np.linalg.solve(V[None], vals)  # (m, degree+1, dof)
+        xt = np.linspace(-1.0, 1.0, 41)
+        ref = np.asarray(curve((mid[:, None] + half[:, None] * xt).ravel()), dtype=float).reshape(len(mid), 41, dof)
+        fit = np.polynomial.chebyshev.chebvander(xt, degree)[None] @ coef
+        if np.max(np.abs(fit - ref)) <= tol:
+            return coef, degree
+        if degree >= 36:
+            raise ValueError("the path is too rough for its nodes: a local interpolant misses it by "
+                             f"{np.max(np.abs(fit - ref)):.2e} (more nodes help)")
+        degree *= 2
+
+
+def solve_on_path(
+    lagrangian,
+    curve,
+    s_guess,
+    u_max,
+    h_guess,
+    u_guess=None,
+    equal_steps: bool = True,
+    max_rounds: int = 10,
+    ipopt_options: Mapping | None = None,
+) -> DMOCSolution:
+    """Minimum-time DMOC with the configurations constrained to a curve ``q = f(s)``, the nodes free on it.
+
+    The holonomic constraint ``q_k = f(s_k)`` replaces the configurations by one unknown each, the
+    path parameter ``s_k`` of node ``k`` (``s_0`` and ``s_n`` stay at the ends). Unknowns: the interior
+    ``s_k``, the interval controls ``u_k`` (``|u_i| <= u_max_i``, forces (5.61)) and one common time
+    step ``h`` (``equal_steps=True``, the thesis' unknown ``h``) or a step per interval. Constraints:
+    the forced DEL equations (5.65) and the boundary conditions (5.66), (5.67) for rest at both
+    ends. Objective: ``sum h``. Because the step is common, the nodes crowd where the motion is slow
+    (tight curves, the ends) without anybody placing them there.
+
+    How ``f`` enters the NLP: node ``k`` may move inside a window around its starting value that
+    reaches half-way to each neighbour, so the nodes stay ordered; on that window ``f`` is replaced by
+    a Chebyshev interpolant (degree 9, raised until it matches ``f`` to 1e-8 of its range), which is
+    smooth and cheap to differentiate. If a node ends on the edge of its window, the windows are
+    centred on the new nodes and the NLP is solved again from that point (at most ``max_rounds``
+    times). The returned ``q`` are ``f(s_k)`` themselves and ``max_residual`` is measured with them.
+
+    Parameters
+    ----------
+    lagrangian : callable ``lagrangian(q, qdot)`` or DiscreteMechanics
+    curve : callable
+        ``curve(s)`` for an array ``s`` of shape ``(m,)`` returns ``f(s)`` of shape ``(m, dof)``.
+    s_guess : array_like (n+1,)
+        Strictly increasing starting nodes; the first and last are the ends of the path.
+    u_max : float or array_like (dof,)
+    h_guess : float or array_like (n,)
+        Starting step(s) (their mean with ``equal_steps``); they also scale the unknowns.
+    u_guess : array_like (n, dof), optional
+        Starting controls; default :func:`discrete_inverse_dynamics` on the starting nodes, clipped.
+    equal_steps : bool
+        One common time step (default) or one per interval.
+    max_rounds : int
+        Largest number of NLPs (window moves).
+    ipopt_options : mapping, optional
+
+    Returns
+    -------
+    DMOCSolution
+        With ``s`` (the nodes' path parameters) and ``rounds``; ``converged=False`` when IPOPT
+        fails or a node still sits on the edge of its window after ``max_rounds``.
+
+    Examples
+    --------
+    The double integrator along the curve ``q = s`` is the problem of :func:`solve_rest_to_rest`:
+    bang-bang, 2 s for a unit distance, the nodes at ``t^2 / 2`` and ``1 - (2 - t)^2 / 2``.
+
+    >>> sol = solve_on_path(lambda q, v: 0.5 * v[0] ** 2, lambda s: s[:, None],
+    ...                     np.linspace(0.0, 1.0, 5), 1.0, 0.5)
+    >>> sol.converged, round(sol.total_time, 6), sol.s.round(6).tolist()
+    (True, 2.0, [0.0, 0.125, 0.5, 0.875, 1.0])
+    """
+    s0 = _finite_vector(s_guess, "s_guess")
+    n = len(s0) - 1
+    if n < 2:
+        raise ValueError(f"s_guess must hold at least 3 nodes, got {len(s0)}")
+    if not np.all(np.diff(s0) > 0):
+        raise ValueError("s_guess must be strictly increasing")
+    if not callable(curve):
+        raise ValueError(f"curve must be a callable curve(s) -> (m, dof) array, got {curve!r}")
+    q_ends = np.asarray(curve(s0[[0, -1]]), dtype=float)
+    if q_ends.ndim != 2 or q_ends.shape[0] != 2 or not np.all(np.isfinite(q_ends)):
+        raise ValueError(f"curve(s) must return finite values of shape (m, dof), got {q_ends.shape}")
+    dof = q_ends.shape[1]
+    sys = _mechanics(lagrangian, dof)
+    umax = _limit_vector(u_max, dof, "u_max")
+    hg = np.asarray(h_guess, dtype=float)
+    hg = np.full(n, float(hg)) if hg.ndim == 0 else hg.ravel()
+    if hg.shape != (n,) or not (np.all(np.isfinite(hg)) and np.all(hg > 0)):
+        raise ValueError(f"h_guess must be positive and finite, a scalar or shape ({n},)")
+    if isinstance(max_rounds, bool) or not isinstance(max_rounds, (int, np.integer)) or max_rounds < 1:
+        raise ValueError(f"max_rounds must be a positive integer, got {max_rounds!r}")
+    if equal_steps:
+        hg = np.full(n, float(np.mean(hg)))
+    q_all = np.asarray(curve(np.linspace(s0[0], s0[-1], 201)), dtype=float)
+    tol = 1e-8 * max(float(np.ptp(q_all, axis=0).max()), 1e-300)
+    if u_guess is None:
+        ug = discrete_inverse_dynamics(sys, np.asarray(curve(s0), dtype=float), hg)
+    else:
+        ug = np.asarray(u_guess, dtype=float)
+        if ug.shape != (n, dof) or not np.all(np.isfinite(ug)):
+            raise ValueError(f"u_guess must be finite with shape ({n}, {dof})")
+    ug = np.clip(ug, -umax, umax)
+    h_ref, t_guess = float(np.mean(hg)), float(np.sum(hg))
+    n_h = 1 if equal_steps else n
+
+    s, u, h = s0.copy(), ug, hg.copy()
+    build = solve = 0.0
+    stats: dict = {}
+    iterations = 0
+    edge = False
+    for rounds in range(1, max_rounds + 1):
+        t_build = time.perf_counter()
+        gaps = np.diff(s)
+        lo, hi = s[1:-1] - gaps[:-1] / 2, s[1:-1] + gaps[1:] / 2
+        coef, degree = _window_interpolants(curve, lo, hi, tol)
+        mid, half = (lo + hi) / 2, (hi - lo) / 2
+        xs_ = ca.MX.sym("x", 1, n - 1)  # node k at mid_k + half_k x_k
+        us = ca.MX.sym("u_scaled", dof, n)
+        hs = ca.MX.sym("h_scaled", 1, n_h)
+        cheb = _clenshaw_function(degree, dof).map(n - 1)
+        Qmid = cheb(xs_, ca.DM(np.concatenate(list(coef), axis=1)))
+        Q = ca.horzcat(ca.DM(q_ends[0]), Qmid, ca.DM(q_ends[1]))
+        U = ca.diag(ca.DM(umax)) @ us
+        H = h_ref * (ca.repmat(hs, 1, n) if equal_steps else hs)
+        g = ca.vec(sys.residual_matrix(Q, U, H) / ca.DM(np.repeat(h_ref * umax[:, None], n + 1, axis=1)))
+        f = ca.sum2(H) / t_guess
+        x = ca.vertcat(xs_.T, ca.vec(us), hs.T)
+        h0 = h[:1] if equal_steps else h
+        x0 = np.concatenate([np.zeros(n - 1), (u / umax).T.ravel(order="F"), h0 / h_ref])
+        lbx = np.concatenate([-np.ones(n - 1), -np.full(dof * n, _BOUND_SHRINK), np.full(n_h, 0.01)])
+        ubx = np.concatenate([np.ones(n - 1), np.full(dof * n, _BOUND_SHRINK), np.full(n_h, 100.0)])
+        build += time.perf_counter() - t_build
+        sol_x, stats, t_nlp, t_solve = _run_ipopt(x, f, g, x0, lbx, ubx, ipopt_options)
+        build += t_nlp
+        solve += t_solve
+        iterations += int(stats.get("iter_count", 0))
+        xk = np.clip(sol_x[: n - 1], -1.0, 1.0)
+        s = np.concatenate([s[:1], mid + half * xk, s[-1:]])
+        u = np.clip((umax[:, None] * sol_x[n - 1 : n - 1 + dof * n].reshape(dof, n, order="F")).T, -umax, umax)
+        hv = sol_x[n - 1 + dof * n :] * h_ref
+        h = np.full(n, hv[0]) if equal_steps else hv
+        edge = bool(np.any(np.abs(xk) >= _WINDOW_EDGE))
+        if not stats.get("success", False) or not edge:
+            break
+    q = np.asarray(curve(s), dtype=float)
+    out = _solution(sys, q, u, h, float(np.sum(h)), stats, build, solve, "time")
+    message = out.message + (f"; a node on the edge of its window after {rounds} rounds" if edge else "")
+    return replace(out, s=_frozen(s), rounds=rounds, iterations=iterations, message=message,
+                   converged=out.converged and not edge)
+
+
+def solve_along_path(
+    robot,
+    joint_path,
+    n: int,
+    tau_max=None,
+    timing=None,
+    equal_steps: bool = True,
+    max_rounds: int = 10,
+    ipopt_options: Mapping | None = None,
+) -> DMOCSolution:
+    """Time-optimal motion of the Delta robot along a given path by DMOC, the nodes free on the path.
+
+    :func:`solve_on_path` with the robot's Lagrangian (:func:`deltacourse.dynamics.lagrangian_symbolic`)
+    and the joint path ``theta = f(s)``: ``n`` intervals of one common time step ``h`` (the thesis'
+    unknowns are the torques and ``h``, §5.3.5), the configurations ``f(s_k)`` with the ``s_k`` free.
+    Compare :func:`solve_path`, where the nodes are fixed at given ``s_k`` and every interval has
+    its own step.
+
+    Start: the nodes at equal times of a reference timing, ``s(k T / n)``, and the torques from
+    :func:`discrete_inverse_dynamics` on them. The timing is ``timing = (t, s)`` if given (the
+    course passes the phase-plane solution), else a quick forward/backward sweep of the phase plane
+    on 1000 equally spaced points.
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    joint_path : object with ``length`` and methods ``q(s)``, ``dq(s)``, ``ddq(s)`` (as ``JointPath``)
+    n : int
+        Number of intervals (at least 3).
+    tau_max : float or array_like (3,), optional
+        Torque limits; default ``robot.tau_max``.
+    timing : (t, s) arrays, optional
+        A reference timing of the path (increasing ``t`` from 0, ``s`` from 0 to the length).
+    equal_steps, max_rounds, ipopt_options
+        As in :func:`solve_on_path`.
+
+    Returns
+    -------
+    DMOCSolution
+        ``s`` holds the nodes' arc lengths, ``q`` the joint angles there.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 3:
+        raise ValueError(f"n must be an integer >= 3, got {n!r}")
+    n = int(n)
+    tmax = _limit_vector(robot.tau_max if tau_max is None else tau_max, 3, "tau_max")
+    for name in ("q", "dq", "ddq"):
+        if not callable(getattr(joint_path, name, None)):
+            raise ValueError(f"joint_path must provide a method {name}(s)")
+    length = float(joint_path.length)
+    if timing is None:
+        sf = np.linspace(0.0, length, 1001)
+        hf = _reachability_guess(robot, joint_path.q(sf), joint_path.dq(sf), joint_path.ddq(sf), sf, tmax)
+        tf = np.concatenate([[0.0], np.cumsum(hf)])
+    else:
+        tf, sf = (np.asarray(a, dtype=float).ravel() for a in timing)
+        if tf.shape != sf.shape or len(tf) < 2 or not (np.all(np.diff(tf) > 0) and np.all(np.diff(sf) >= 0)):
+            raise ValueError("timing must be two arrays (t, s) of the same length, t increasing, s non-decreasing")
+        if not (abs(sf[0]) <= 1e-9 * length and abs(sf[-1] - length) <= 1e-9 * length):
+            raise ValueError(f"timing's s must run from 0 to the path's length {length}")
+    s0 = np.interp(np.linspace(0.0, tf[-1], n + 1), tf, sf)
+    s0[0], s0[-1] = 0.0, length
+    if not np.all(np.diff(s0) > 0):
+        raise ValueError("the reference timing stands still somewhere: its equal-time nodes coincide")
+    return solve_on_path(
+        _delta_mechanics(robot), joint_path.q, s0, tmax, tf[-1] / n, equal_steps=equal_steps,
+        max_rounds=max_rounds, ipopt_options=ipopt_options,
     )

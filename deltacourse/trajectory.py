@@ -1069,15 +1069,26 @@ def _dp_joint_one(ref: int, nd: dict, at_turning: str) -> Trajectory:
 
 
 # ====================================================================== DMOC
-def dmoc(robot: DeltaRobot, path, n: int = 50, tau_max=None, warm_start: bool = True, **kw) -> Trajectory:
+def dmoc(
+    robot: DeltaRobot, path, n: int = 50, tau_max=None, warm_start: bool = True, nodes: str = "free", **kw
+) -> Trajectory:
     """Time-optimal motion along the path by discrete mechanics and optimal control (thesis §5.3).
 
-    A wrapper of :func:`deltacourse.dmoc.solve_path` (CasADi + IPOPT): the configurations are fixed
-    on the path, ``q_k = f(s_k)`` at ``n + 1`` equally spaced nodes; the unknowns are the torques of
-    every interval and the time steps ``h_k``; the forced discrete Euler-Lagrange equations are the
-    equality constraints, rest at both ends, the objective ``Σ h_k``.
+    The forced discrete Euler-Lagrange equations (midpoint rule, torques constant per interval) are
+    the equality constraints, rest at both ends, the objective the total time; CasADi + IPOPT.
+    Two ways to tie the discrete motion to the path:
 
-    Conversion to a :class:`Trajectory`: ``t`` is the cumulative sum of the ``h_k``; the
+    * ``nodes="free"`` (default): :func:`deltacourse.dmoc.solve_along_path`. ``n`` intervals of
+      one common time step ``h`` -- the thesis' unknowns are the torques and ``h`` -- with the
+      configurations on the path, ``q_k = f(s_k)``, and the ``s_k`` free. The nodes crowd where
+      the motion is slow.
+    * ``nodes="fixed"``: :func:`deltacourse.dmoc.solve_path`. The configurations are fixed at
+      ``n + 1`` equally spaced points of the path and every interval has its own step ``h_k``.
+      On paths whose optimal torques jump often, the interval torques pick up an alternating
+      component (see :func:`deltacourse.dmoc.solve_fixed_nodes`) and the time converges slowly
+      (spiral of chapter 5: +15 % at n = 50); ``controls="node"`` is the variant without it.
+
+    Conversion to a :class:`Trajectory`: ``t`` is the cumulative sum of the steps; the
     pseudo-velocity at an interior node is the mean of the discrete speeds ``Δs / h`` of its two
     intervals (0 at the ends, where the robot is at rest); ``tau`` at node ``k`` is the constant torque
     of interval ``k`` (the last node repeats the last interval's; node controls are used as they are).
@@ -1091,26 +1102,53 @@ def dmoc(robot: DeltaRobot, path, n: int = 50, tau_max=None, warm_start: bool = 
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
     warm_start : bool
-        Start IPOPT from the time steps of :func:`phase_plane` on the same nodes (else from
-        ``solve_path``'s own guess).
+        Start from :func:`phase_plane` (``"free"``: its timing on ``max(1000, 10 n)`` points, the
+        nodes at equal times; ``"fixed"``: its time steps on the same nodes). Otherwise from the
+        solvers' own quick phase-plane sweep.
+    nodes : {"free", "fixed"}
     **kw
-        Passed to ``solve_path`` (``ipopt_options``, ``controls``, ``h_guess``).
+        Passed on: ``equal_steps``, ``max_rounds``, ``ipopt_options`` (``"free"``);
+        ``controls``, ``h_guess``, ``ipopt_options`` (``"fixed"``).
 
     Returns
     -------
     Trajectory
         ``method = "dmoc"``; ``converged`` and ``message`` from IPOPT; ``info["solution"]`` holds the
-        raw solution.
+        raw solution, ``info["nodes"]`` the choice.
+
+    Examples
+    --------
+    >>> from deltacourse import DeltaRobot
+    >>> from deltacourse.paths import CartesianPath
+    >>> robot = DeltaRobot()
+    >>> line = CartesianPath.from_waypoints([[-0.05, 0, -0.40], [0.05, 0.02, -0.38]])
+    >>> free, ref = dmoc(robot, line, n=20), phase_plane(robot, line, n=1000)
+    >>> free.converged, bool(abs(free.total_time / ref.total_time - 1) < 0.01)
+    (True, True)
     """
-    from .dmoc import solve_path
+    from .dmoc import solve_along_path, solve_path
 
     n = _check_int(n, "n", 3)
+    if nodes not in ("free", "fixed"):
+        raise ValueError(f"nodes must be 'free' or 'fixed', got {nodes!r}")
     jp = _joint_path(robot, path)
     tmin, tmax = _limits(robot, tau_max)
-    s = np.linspace(0.0, jp.length, n + 1)
-    if warm_start and "h_guess" not in kw:
-        kw["h_guess"] = np.diff(phase_plane(robot, jp, n=n, tau_max=tmax).t)
-    sol = solve_path(robot, jp, s, tau_max=tmax, **kw)
+    s_check = np.linspace(0.0, jp.length, max(1001, 10 * n + 1))
+    _check_gravity(_path_data(robot, jp, s_check)[5], tmin, tmax, s_check)
+    if nodes == "free":
+        wrong = sorted(set(kw) - {"equal_steps", "max_rounds", "ipopt_options"})
+        if wrong:
+            raise ValueError(f"dmoc(nodes='free') takes no {', '.join(wrong)}")
+        if warm_start and "timing" not in kw:
+            ref = phase_plane(robot, jp, n=max(1000, 10 * n), tau_max=tmax)
+            kw["timing"] = (ref.t, ref.s)
+        sol = solve_along_path(robot, jp, n, tau_max=tmax, **kw)
+        s = np.asarray(sol.s, dtype=float)
+    else:
+        s = np.linspace(0.0, jp.length, n + 1)
+        if warm_start and "h_guess" not in kw:
+            kw["h_guess"] = np.diff(phase_plane(robot, jp, n=n, tau_max=tmax).t)
+        sol = solve_path(robot, jp, s, tau_max=tmax, **kw)
     h = np.asarray(sol.h, dtype=float)
     u = np.asarray(sol.u, dtype=float)
     t = np.concatenate([[0.0], np.cumsum(h)])
@@ -1119,7 +1157,7 @@ def dmoc(robot: DeltaRobot, path, n: int = 50, tau_max=None, warm_start: bool = 
     tau = u if len(u) == n + 1 else np.concatenate([u, u[-1:]])
     q, dq, _, m, c, g = _path_data(robot, jp, s)
     traj = _dp_trajectory(
-        "dmoc", s, sdot, q, dq, m, c, g, tmax, {"solution": sol, "h": h}, t=t, tau=tau,
+        "dmoc", s, sdot, q, dq, m, c, g, tmax, {"solution": sol, "h": h, "nodes": nodes}, t=t, tau=tau,
         message=str(getattr(sol, "message", "")),
     )
     from dataclasses import replace

@@ -21,7 +21,9 @@ from deltacourse.dmoc import (
     end_residual,
     integrate_del,
     node_velocities,
+    solve_along_path,
     solve_fixed_nodes,
+    solve_on_path,
     solve_path,
     solve_rest_to_rest,
     start_residual,
@@ -467,3 +469,86 @@ def test_spiral_of_the_course_takes_about_a_fifth_of_a_second():
     sol = solve_path(ROBOT, path.joint_path(ROBOT), s, controls="node")
     assert sol.converged
     assert 0.16 < sol.total_time < 0.21  # measured 0.1819 s; phase-plane 0.1934 s at N = 50
+
+
+# ---------------------------------------------------------------------------- nodes free on a path
+def _on_line(s):
+    return np.asarray(s, dtype=float)[:, None]
+
+
+@pytest.mark.parametrize("n", [4, 8])
+def test_solve_on_path_moves_the_nodes_to_the_bang_bang_motion(n):
+    # double integrator along q = s from equally spaced nodes: the nodes of the exact optimum are at
+    # t^2/2 and 1 - (2 - t)^2/2, far outside the first windows for n = 8 (the windows must move)
+    sol = solve_on_path(double_integrator(1.0), _on_line, np.linspace(0.0, 1.0, n + 1), 1.0, 0.3)
+    assert sol.converged, sol.message
+    assert sol.total_time == pytest.approx(2.0, rel=1e-8)
+    t = sol.t
+    exact = np.where(t <= 1.0, t**2 / 2, 1.0 - (2.0 - t) ** 2 / 2)
+    assert np.allclose(sol.s, exact, atol=1e-8)
+    assert np.allclose(sol.u[:, 0], np.where(np.arange(n) < n // 2, 1.0, -1.0), atol=1e-6)
+    assert np.allclose(sol.h, sol.h[0])  # one common step
+    assert sol.rounds >= (3 if n == 8 else 2)  # node 1 must move 3/4 of a window for n = 8
+    assert sol.max_residual <= 1e-10
+
+
+def test_solve_on_path_nodes_lie_on_a_curved_path():
+    # two unit masses on the parabola q2 = q1^2 / 2 (a bead on a wire, no gravity)
+    curve = lambda s: np.c_[s, 0.5 * np.asarray(s) ** 2]  # noqa: E731
+    sol = solve_on_path(lambda q, v: 0.5 * (v[0] ** 2 + v[1] ** 2), curve, np.linspace(0, 1, 21), [1.0, 1.0], 0.1)
+    assert sol.converged, sol.message
+    assert np.all(np.diff(sol.s) > 0)
+    assert np.allclose(sol.q, curve(sol.s))
+    assert sol.max_residual <= 1e-9
+    # at least one control saturated on (nearly) every interval: bang-bang along the curve
+    assert np.mean(np.any(np.abs(sol.u) >= 1 - 1e-6, axis=1)) >= 0.9
+    # not faster than the straight-line motion of one mass under both unit forces (a lower bound):
+    # the component along the wire is at most sqrt(2), distance >= 1 -> T >= 2 / 2^(1/4)
+    assert sol.total_time >= 2.0 / 2**0.25
+
+
+def test_solve_on_path_free_steps_are_not_slower():
+    equal = solve_on_path(double_integrator(1.0), _on_line, np.linspace(0.0, 1.0, 10), 1.0, 0.3)
+    free = solve_on_path(double_integrator(1.0), _on_line, np.linspace(0.0, 1.0, 10), 1.0, 0.3, equal_steps=False)
+    assert equal.converged and free.converged
+    # n = 9 is odd: equal steps cannot switch at the middle (measured 2.0125 s); free steps can
+    # (2 s; the optimum is degenerate, IPOPT stops within 2e-6 of it)
+    assert 2.0 - 1e-9 <= free.total_time <= 2.0 + 1e-5
+    assert equal.total_time > 2.005
+
+
+@pytest.mark.parametrize(
+    "args, kwargs, match",
+    [
+        ((_on_line, [0.0, 1.0], 1.0, 0.3), {}, "at least 3"),
+        ((_on_line, [0.0, 0.6, 0.5, 1.0], 1.0, 0.3), {}, "increasing"),
+        (("line", [0.0, 0.5, 1.0], 1.0, 0.3), {}, "callable"),
+        ((_on_line, [0.0, 0.5, 1.0], 1.0, -0.3), {}, "h_guess"),
+        ((_on_line, [0.0, 0.5, 1.0], 1.0, 0.3), {"max_rounds": 0}, "max_rounds"),
+        ((_on_line, [0.0, 0.5, 1.0], 1.0, 0.3), {"u_guess": np.zeros((3, 1))}, "u_guess"),
+    ],
+)
+def test_solve_on_path_bad_input(args, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        solve_on_path(double_integrator(1.0), *args, **kwargs)
+
+
+def test_solve_along_path_on_a_straight_segment():
+    n = 30
+    sol = solve_along_path(ROBOT, LINE, n)
+    assert sol.converged, sol.message
+    assert sol.s[0] == 0.0 and sol.s[-1] == pytest.approx(LINE.length) and np.all(np.diff(sol.s) > 0)
+    assert np.allclose(sol.q, LINE.q(sol.s))
+    assert np.all(np.abs(sol.u) <= ROBOT.tau_max * (1 + 1e-9))
+    assert sol.max_residual <= 1e-8
+    fixed = solve_path(ROBOT, LINE, np.linspace(0.0, LINE.length, n + 1))
+    # the fixed nodes' interval torques alternate; free nodes do not: faster (measured 3.46 vs 3.56 ms)
+    assert sol.total_time < fixed.total_time
+    assert np.mean(np.any(np.abs(sol.u) >= ROBOT.tau_max * (1 - 1e-6), axis=1)) >= 0.9
+
+
+def test_solve_along_path_bad_input():
+    with pytest.raises(ValueError, match="n must be"):
+        solve_along_path(ROBOT, LINE, 2)
+    with pytest.raises(ValueError, match="timing"):
+        solve_along_path(ROBOT, LINE, 10, timing=([0.0, 0.1], [0.0, 0.5 * LINE.length]))

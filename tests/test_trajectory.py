@@ -248,23 +248,69 @@ def test_dp_joint_turning_points(helix):
 
 
 # ---------------------------------------------------------------------- DMOC
-def test_dmoc_close_to_optimum(helix, reference_times):
-    pytest.importorskip("deltacourse.dmoc")
-    traj = dmoc(ROBOT, helix, n=80)
+@pytest.mark.parametrize("name, n", [("spiral", 50), ("helix", 80)])
+def test_dmoc_close_to_optimum(name, n, spiral, helix, reference_times):
+    """The thesis' grid sizes: within 3 % of toppra on the same N (measured -2.0 % and -0.8 %)."""
+    jp = spiral if name == "spiral" else helix
+    traj = dmoc(ROBOT, jp, n=n)
     assert traj.converged, traj.message
-    assert traj.method == "dmoc"
-    assert traj.total_time == pytest.approx(reference_times[("helix", 80)], rel=0.03)
+    assert traj.method == "dmoc" and traj.info["nodes"] == "free"
+    assert traj.total_time == pytest.approx(reference_times[(name, n)], rel=0.03)
+    # and within 1 % of the converged optimum (measured +0.80 % and -0.06 %)
+    assert traj.total_time == pytest.approx(reference_times[(name, 1000)], rel=0.01)
     assert traj.t[-1] == pytest.approx(traj.total_time)
+    assert np.allclose(np.diff(traj.t), traj.t[1])  # one common time step
+    assert np.all(np.diff(traj.s) > 0) and traj.s[-1] == pytest.approx(jp.length)
     assert np.max(np.abs(traj.tau)) <= TAU * (1 + 1e-6)
+    sol = traj.info["solution"]
+    assert sol.max_residual <= 1e-9  # N m s, with the exact joint angles on the path
+
+
+def test_dmoc_converges_on_the_spiral(spiral, reference_times):
+    # n = 200: measured -0.33 % against toppra at n = 1000 (n = 50: +0.80 %)
+    traj = dmoc(ROBOT, spiral, n=200)
+    assert traj.converged, traj.message
+    assert traj.total_time == pytest.approx(reference_times[("spiral", 1000)], rel=0.005)
+
+
+def test_dmoc_random_paths():
+    # measured on these paths: within 0.7 % of toppra at n = 1000 for n = 30, 0.06 % for n = 60
+    for jp in smooth_random_paths(3):
+        best = toppra_time(jp, 1000)[0]
+        for n in (30, 60):
+            traj = dmoc(ROBOT, jp, n=n)
+            assert traj.converged, traj.message
+            assert traj.total_time == pytest.approx(best, rel=0.01 if n == 30 else 0.003)
+            assert traj.total_time == pytest.approx(toppra_time(jp, n)[0], rel=0.03)
+
+
+def test_dmoc_fixed_nodes(spiral, helix, reference_times):
+    """The fixed equally spaced nodes (one step per interval): slower where torques jump often."""
+    traj = dmoc(ROBOT, helix, n=80, nodes="fixed")
+    assert traj.converged and traj.info["nodes"] == "fixed"
+    assert np.allclose(np.diff(traj.s), helix.length / 80)
+    assert traj.total_time == pytest.approx(reference_times[("helix", 80)], rel=0.03)  # measured +0.7 %
+    slow = dmoc(ROBOT, spiral, n=50, nodes="fixed")
+    assert slow.converged
+    # measured 0.2220 s against toppra's 0.1934 s: the alternating torques of the last turn
+    assert slow.total_time > 1.05 * reference_times[("spiral", 50)]
+    with pytest.raises(ValueError, match="nodes"):
+        dmoc(ROBOT, helix, n=20, nodes="moving")
+    with pytest.raises(ValueError, match="controls"):
+        dmoc(ROBOT, helix, n=20, controls="node")  # node controls exist for fixed nodes only
 
 
 # ---------------------------------------------------------------------- bad input
-@pytest.mark.parametrize("method", [phase_plane, dp_path, dp_joint])
+@pytest.mark.parametrize("method", [phase_plane, dp_path, dp_joint, dmoc])
 def test_impossible_limits(method, helix):
     with pytest.raises(ValueError, match="cannot hold the robot"):
         method(ROBOT, helix, 20, tau_max=0.3)
     with pytest.raises(ValueError, match="cannot hold the robot"):
         method(DeltaRobot(tau_max=0.3), helix.path, 20)
+    if method is dmoc:  # also without the phase-plane warm start, for both kinds of nodes
+        for nodes in ("free", "fixed"):
+            with pytest.raises(ValueError, match="cannot hold the robot"):
+                dmoc(ROBOT, helix, 20, tau_max=0.3, warm_start=False, nodes=nodes)
 
 
 def test_bad_arguments(helix):
