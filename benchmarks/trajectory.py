@@ -65,11 +65,12 @@ def main(quick: bool = False) -> None:
             add(f"dp-joint (ref {joint})", f"{n}x{n}", n, traj, wall)
             best, wall = timed(dp_joint, robot, jp, n_s=n, n_v=n, reference="all")
             add(f"dp-joint best ({best.reference})", f"{n}x{n}", n, best, wall)
-        try:
-            traj, wall = timed(dmoc, robot, jp, n=n_thesis)
-            add("dmoc" + ("" if traj.converged else " (not converged)"), f"n={n_thesis}", n_thesis, traj, wall)
-        except ImportError as err:  # deltacourse.dmoc not available
-            print(f"dmoc skipped: {err}")
+        dmoc_sizes = [25, n_thesis] if quick else [25, n_thesis, 100, 200]
+        for n in sorted(set(dmoc_sizes)):
+            traj, wall = timed(dmoc, robot, jp, n=n)
+            add("dmoc" + ("" if traj.converged else " (not converged)"), f"n={n}", n, traj, wall)
+        traj, wall = timed(dmoc, robot, jp, n=n_thesis, nodes="fixed")
+        add("dmoc fixed nodes" + ("" if traj.converged else " (not converged)"), f"n={n_thesis}", n_thesis, traj, wall)
 
     header = ("path", "method", "grid", "time [s]", "/toppra", "peak sdot", "overshoot", "wall [s]", "/toppra",
               "toppra time", "toppra wall")
@@ -88,6 +89,9 @@ def main(quick: bool = False) -> None:
         if r[1] == "dp-path" and r[2] == "200x200":
             verdict = "ok" if r[7] < 1.0 else "MISSED"
             print(f"target {r[0]}: dp_path 200x200 wall {r[7]:.3f} s (< 1 s): {verdict}")
+        if r[1] == "dmoc" and r[2] == "n=50":
+            verdict = "ok" if r[7] < 3.0 else "MISSED"
+            print(f"target {r[0]}: dmoc n=50 wall {r[7]:.3f} s (< 3 s): {verdict}")
 
 
 if __name__ == "__main__":

@@ -34,18 +34,24 @@ The pieces, with the thesis' equation numbers:
   (the plain-text thesis lost the minus sign of the second one).
 
 :func:`solve_rest_to_rest` solves rest-to-rest problems of any Lagrangian system (minimum time or
-minimum effort); :func:`solve_path` is the Delta robot's problem of §5.3.5: the configurations are
-the fixed nodes of a given joint-space path, the unknowns are the torques and the time steps
-(:func:`solve_fixed_nodes` is its generic core). Both use CasADi's SX expressions and IPOPT, with
-decision variables, residuals and objective scaled to order one (unscaled, IPOPT wanders).
+minimum effort). Along a given path ``q = f(s)`` (§5.3.5) there are two problems:
 
-Along a fixed path the thesis' interval controls have a weakness worth knowing: the DEL
-equations only see the sums ``h_{k-1} u_{k-1} + h_k u_k``, and where a time-optimal torque
-jumps the controls pick up an alternating ("checkerboard") component that wastes torque; the
-minimum time then converges slowly (for the Delta spiral of §8 of the course specification:
-0.222 s at n = 50, 0.193 s at n = 400, against about 0.188 s). Controls at the nodes with
-trapezoidal discrete forces (``controls="node"``) avoid it (0.182 s at n = 50, 0.187 s at
-n = 400, from below because the bounds hold only at the nodes).
+* :func:`solve_along_path` (generic core :func:`solve_on_path`): the nodes are free on the path,
+  ``q_k = f(s_k)`` with the ``s_k`` unknown, and all intervals share one time step ``h`` -- the
+  thesis' unknowns, the torques and ``h``. The nodes crowd where the motion is slow.
+* :func:`solve_path` (generic core :func:`solve_fixed_nodes`): the nodes are fixed at given ``s_k``
+  and every interval has its own step ``h_k``.
+
+All use CasADi and IPOPT, with decision variables, residuals and objective scaled to order one
+(unscaled, IPOPT wanders).
+
+On fixed nodes the thesis' interval controls have a weakness worth knowing: the DEL equations only
+see the sums ``h_{k-1} u_{k-1} + h_k u_k``, and where a time-optimal torque jumps the controls pick
+up an alternating ("checkerboard") component that wastes torque; the minimum time then converges
+slowly (for the Delta spiral of chapter 5: 0.222 s at n = 50, 0.193 s at n = 400, against about
+0.188 s). Controls at the nodes with trapezoidal forces (``controls="node"``) avoid it (0.182 s at
+n = 50, 0.187 s at n = 400, from below because the bounds hold only at the nodes). Free nodes
+avoid it with the thesis' own interval controls (0.1896 s at n = 50, 0.1875 s at n = 200).
 
 Examples
 --------

@@ -437,8 +437,7 @@ def _table_5_example(k: int, quick: bool, robot: DeltaRobot) -> list[Row]:
             f"{n} × {n} grid; ṡ grid up to the reachable peak, not 5 m/s"),
         Row(table, "phase-plane", th["phase_plane_s"], pp.total_time, "s", "exact on its nodes"),
         Row(table, "DMOC", th["dmoc_s"], _num(dm_time), "s",
-            "interval torques zig-zag near the spiral's centre, a slow 1/N convergence (ch. 5)" if k == 1
-            else "interval torques, as the thesis"),
+            "torques and one time step h as the thesis; the nodes move along the path (ch. 5)"),
     ]
     four = [v for v in (_num(crit_time), dpp.total_time, pp.total_time, dm_time) if v is not None]
     rows += [

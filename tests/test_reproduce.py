@@ -179,7 +179,7 @@ def test_course_values_plausible(quick_run):
         for i in (1, 2, 3):
             assert pp - 1e-9 <= _course(run, table, f"DP joint space, reference joint {i}") <= 1.3 * pp
             assert _course(run, table, f"Σ|Δq| of joint {i}") > 0
-        assert 0.9 * pp <= _course(run, table, "DMOC") <= 1.3 * pp
+        assert _course(run, table, "DMOC") == pytest.approx(pp, rel=0.03)  # measured -2.0 %, -0.8 %
         assert _course(run, table, "criterion (5.44): reference joint") in (1, 2, 3)
     # chapter 6: the exact optima of SPEC §9, SPPTO and two-step at least as long, times positive
     assert _course(run, "6.2", "optimum: arc length") == pytest.approx(EXACT_EX1, abs=1e-5)
