@@ -1373,7 +1373,8 @@ def solve_fixed_nodes(
 
 
 # ============================================================ along a given path, nodes free on it
-#: degree of the local Chebyshev interpolants of the path in :func:`solve_on_path` (raised if needed)
+#: degree of the local Chebyshev interpolants of the path in :func:`solve_on_path` (windows where it
+#: does not fit are made smaller)
 _WINDOW_DEGREE = 9
 #: a window counts as active when a node ends this close to its edge (in units of the half-width)
 _WINDOW_EDGE = 0.98
@@ -1390,30 +1391,38 @@ def _clenshaw_function(degree: int, dof: int) -> ca.Function:
     return ca.Function("chebyshev", [x, c], [(x * b1 - b2 + c[0, :]).T])
 
 
-def _window_interpolants(curve, lo: np.ndarray, hi: np.ndarray, tol: float):
-    """Chebyshev interpolants of ``curve`` on every window ``[lo_k, hi_k]``; ``(coefficients, degree)``.
+def _window_interpolants(curve, s: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float):
+    """Chebyshev interpolants of ``curve`` on windows ``[lo_k, hi_k]`` around ``s_k``; ``(coef, degree, lo, hi)``.
 
-    The degree starts at :data:`_WINDOW_DEGREE` and doubles until the interpolant matches the curve
-    to ``tol`` at 41 test points per window (ValueError after degree 36).
+    Degree :data:`_WINDOW_DEGREE`, checked against the curve at 41 points per window. A window the
+    interpolant misses by more than ``tol`` (a path that is only C² across its spline knots) is
+    halved towards ``s_k`` until it fits (ValueError after 30 halvings).
     """
-    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    lo, hi = lo.astype(float).copy(), hi.astype(float).copy()
     degree = _WINDOW_DEGREE
-    while True:
-        x = np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))  # Chebyshev points
+    x = np.cos(np.pi * (np.arange(degree + 1) + 0.5) / (degree + 1))  # Chebyshev points
+    xt = np.linspace(-1.0, 1.0, 41)
+    V = np.polynomial.chebyshev.chebvander(x, degree)
+    Vt = np.polynomial.chebyshev.chebvander(xt, degree)
+    coef = None
+    todo = np.arange(len(lo))
+    for _ in range(31):
+        mid, half = (lo[todo] + hi[todo]) / 2, (hi[todo] - lo[todo]) / 2
         vals = np.asarray(curve((mid[:, None] + half[:, None] * x).ravel()), dtype=float)
         dof = vals.shape[1]
-        vals = vals.reshape(len(mid), degree + 1, dof)
-        V = np.polynomial.chebyshev.chebvander(x, degree)  # (degree+1) x (degree+1)
-        coef = np.linalg.solve(V[None], vals)  # (m, degree+1, dof)
-        xt = np.linspace(-1.0, 1.0, 41)
-        ref = np.asarray(curve((mid[:, None] + half[:, None] * xt).ravel()), dtype=float).reshape(len(mid), 41, dof)
-        fit = np.polynomial.chebyshev.chebvander(xt, degree)[None] @ coef
-        if np.max(np.abs(fit - ref)) <= tol:
-            return coef, degree
-        if degree >= 36:
-            raise ValueError("the path is too rough for its nodes: a local interpolant misses it by "
-                             f"{np.max(np.abs(fit - ref)):.2e} (more nodes help)")
-        degree *= 2
+        c = np.linalg.solve(V[None], vals.reshape(len(todo), degree + 1, dof))
+        ref = np.asarray(curve((mid[:, None] + half[:, None] * xt).ravel()), dtype=float)
+        err = np.abs(Vt[None] @ c - ref.reshape(len(todo), 41, dof)).max(axis=(1, 2))
+        if coef is None:
+            coef = np.empty((len(lo), degree + 1, dof))
+        coef[todo] = c
+        bad = err > tol
+        if not np.any(bad):
+            return coef, degree, lo, hi
+        todo = todo[bad]
+        lo[todo] = s[todo] - (s[todo] - lo[todo]) / 2
+        hi[todo] = s[todo] + (hi[todo] - s[todo]) / 2
+    raise ValueError(f"the path is too rough near s = {lo[todo[0]]:.4g}: no local interpolant matches it")
 
 
 def solve_on_path(
@@ -1439,7 +1448,8 @@ def solve_on_path(
 
     How ``f`` enters the NLP: node ``k`` may move inside a window around its starting value that
     reaches half-way to each neighbour, so the nodes stay ordered; on that window ``f`` is replaced by
-    a Chebyshev interpolant (degree 9, raised until it matches ``f`` to 1e-8 of its range), which is
+    a Chebyshev interpolant of degree 9 that matches ``f`` to 1e-10 of its range (a window where it
+    does not, e.g. across the knots of a spline that is only C², is halved until it does), which is
     smooth and cheap to differentiate. If a node ends on the edge of its window, the windows are
     centred on the new nodes and the NLP is solved again from that point (at most ``max_rounds``
     times). The returned ``q`` are ``f(s_k)`` themselves and ``max_residual`` is measured with them.
@@ -1501,7 +1511,7 @@ def solve_on_path(
     if equal_steps:
         hg = np.full(n, float(np.mean(hg)))
     q_all = np.asarray(curve(np.linspace(s0[0], s0[-1], 201)), dtype=float)
-    tol = 1e-8 * max(float(np.ptp(q_all, axis=0).max()), 1e-300)
+    tol = 1e-10 * max(float(np.ptp(q_all, axis=0).max()), 1e-300)
     if u_guess is None:
         ug = discrete_inverse_dynamics(sys, np.asarray(curve(s0), dtype=float), hg)
     else:
@@ -1521,8 +1531,9 @@ def solve_on_path(
         t_build = time.perf_counter()
         gaps = np.diff(s)
         lo, hi = s[1:-1] - gaps[:-1] / 2, s[1:-1] + gaps[1:] / 2
-        coef, degree = _window_interpolants(curve, lo, hi, tol)
+        coef, degree, lo, hi = _window_interpolants(curve, s[1:-1], lo, hi, tol)
         mid, half = (lo + hi) / 2, (hi - lo) / 2
+        x_start = (s[1:-1] - mid) / half  # the current nodes inside their windows
         xs_ = ca.MX.sym("x", 1, n - 1)  # node k at mid_k + half_k x_k
         us = ca.MX.sym("u_scaled", dof, n)
         hs = ca.MX.sym("h_scaled", 1, n_h)
@@ -1535,7 +1546,7 @@ def solve_on_path(
         f = ca.sum2(H) / t_guess
         x = ca.vertcat(xs_.T, ca.vec(us), hs.T)
         h0 = h[:1] if equal_steps else h
-        x0 = np.concatenate([np.zeros(n - 1), (u / umax).T.ravel(order="F"), h0 / h_ref])
+        x0 = np.concatenate([x_start, (u / umax).T.ravel(order="F"), h0 / h_ref])
         lbx = np.concatenate([-np.ones(n - 1), -np.full(dof * n, _BOUND_SHRINK), np.full(n_h, 0.01)])
         ubx = np.concatenate([np.ones(n - 1), np.full(dof * n, _BOUND_SHRINK), np.full(n_h, 100.0)])
         build += time.perf_counter() - t_build

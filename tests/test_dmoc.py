@@ -552,3 +552,20 @@ def test_solve_along_path_bad_input():
         solve_along_path(ROBOT, LINE, 2)
     with pytest.raises(ValueError, match="timing"):
         solve_along_path(ROBOT, LINE, 10, timing=([0.0, 0.1], [0.0, 0.5 * LINE.length]))
+
+
+def test_window_interpolants_shrink_across_a_knot():
+    # a C² curve with a jump in its third derivative at s = 0.5: polynomials cannot match it across
+    # the knot, so the window there shrinks towards its node; the others keep their size
+    curve = lambda s: np.c_[np.asarray(s), np.maximum(np.asarray(s) - 0.5, 0.0) ** 3]  # noqa: E731
+    s = np.array([0.25, 0.49, 0.75])
+    lo, hi = s - 0.2, s + 0.2
+    coef, degree, lo2, hi2 = dmoc._window_interpolants(curve, s, lo, hi, 1e-10)
+    assert np.all((lo2 <= s) & (s <= hi2))
+    assert np.allclose([lo2[0], hi2[0], lo2[2], hi2[2]], [lo[0], hi[0], lo[2], hi[2]])
+    assert hi2[1] <= 0.5 + 1e-12  # the middle window no longer reaches across the knot
+    x = np.linspace(-1, 1, 101)
+    for k in range(3):
+        mid, half = (lo2[k] + hi2[k]) / 2, (hi2[k] - lo2[k]) / 2
+        fit = np.polynomial.chebyshev.chebval(x, coef[k]).T
+        assert np.max(np.abs(fit - curve(mid + half * x))) <= 1e-10

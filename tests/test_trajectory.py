@@ -282,6 +282,13 @@ def test_dmoc_random_paths():
             assert traj.converged, traj.message
             assert traj.total_time == pytest.approx(best, rel=0.01 if n == 30 else 0.003)
             assert traj.total_time == pytest.approx(toppra_time(jp, n)[0], rel=0.03)
+        # a coarse grid whose windows span several spline pieces (they shrink there): still a valid
+        # DMOC solution, within 10 % of the optimum (measured +0.9 % to +6.2 % on ten paths)
+        coarse = dmoc(ROBOT, jp, n=11)
+        assert coarse.converged, coarse.message
+        assert coarse.info["solution"].max_residual <= 1e-8
+        assert np.all(np.diff(coarse.s) > 0)
+        assert best * (1 - 1e-3) <= coarse.total_time <= 1.10 * best
 
 
 def test_dmoc_fixed_nodes(spiral, helix, reference_times):
