@@ -23,7 +23,7 @@ chapter     checks
 4           :func:`check_segment_rectangle`, :func:`check_prm_edges`,
             :func:`check_roulette_selection`, :func:`check_min_distance`
 5           :func:`check_vlc_point`, :func:`check_bellman_step`, :func:`check_double_integrator`,
-            :func:`check_joint_velocity_cap`
+            :func:`check_joint_velocity_cap`, :func:`check_interval_forces`
 6           :func:`check_generalized_force`, :func:`check_unknown_count`,
             :func:`check_separating_line`, :func:`check_path_cost`
 ==========  ====================================================================================
@@ -77,6 +77,7 @@ __all__ = [
     "check_bellman_step",
     "check_double_integrator",
     "check_joint_velocity_cap",
+    "check_interval_forces",
     "check_generalized_force",
     "check_unknown_count",
     "check_separating_line",
@@ -1379,6 +1380,97 @@ def check_joint_velocity_cap(velocity_cap, *, seed: int = 0, raise_on_failure: b
                 raise_on_failure=raise_on_failure)
 
 
+def _interval_forces_reference(mass: float, q: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, float]:
+    """Interval forces from the start condition and the DEL equations, and the end condition's residual."""
+    v = np.diff(q) / h  # the discrete velocities (q_{k+1} - q_k) / h_k
+    u = np.empty(len(h))
+    u[0] = 2 * mass * v[0] / h[0]  # (5.57): -m v_0 + (h_0 / 2) u_0 = 0
+    for k in range(1, len(h)):  # (5.52): m v_{k-1} - m v_k + (h_{k-1} u_{k-1} + h_k u_k) / 2 = 0
+        u[k] = (2 * mass * (v[k] - v[k - 1]) - h[k - 1] * u[k - 1]) / h[k]
+    return u, float(mass * v[-1] + h[-1] * u[-1] / 2)  # (5.58) with rest at the end
+
+
+def check_interval_forces(interval_forces, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
+    """Check ``interval_forces(mass, q, h) -> (u, end_residual)``: DMOC's forces on fixed nodes.
+
+    A carriage ``L = m qdot^2 / 2`` passes the fixed nodes ``q`` (``n + 1`` positions in m) with the
+    time steps ``h`` (``n``, in s), starting at rest. The function returns the force ``u_k`` (N) of
+    every interval that satisfies the start condition (5.57) and the forced DEL equations (5.52) with
+    the thesis' discrete forces ``f^-_k = f^+_k = (h_k / 2) u_k`` (5.61), computed interval by interval
+    from the start, and the residual of the end condition (5.58) for rest at the end,
+    ``m (q_n - q_{n-1}) / h_{n-1} + (h_{n-1} / 2) u_{n-1}`` in N s (zero when the steps fit the nodes).
+    Hidden cases: 8 random carriages, nodes and steps (3 to 12 intervals). Relative tolerance 1e-9
+    (of the largest force; the residual of the largest impulse).
+
+    Examples
+    --------
+    >>> def forces(mass, q, h):
+    ...     v = np.diff(q) / h
+    ...     u = [2 * mass * v[0] / h[0]]
+    ...     for k in range(1, len(h)):
+    ...         u.append((2 * mass * (v[k] - v[k - 1]) - h[k - 1] * u[-1]) / h[k])
+    ...     return np.array(u), mass * v[-1] + h[-1] * u[-1] / 2
+    >>> print(check_interval_forces(forces))             # doctest: +ELLIPSIS
+    Check passed: forces agrees with the reference on all 8 hidden cases ...
+    >>> def one_interval(mass, q, h):                     # each DEL equation given to one interval only
+    ...     v = np.diff(q) / h
+    ...     u = np.r_[2 * mass * v[0] / h[0], 2 * mass * np.diff(v) / h[1:]]
+    ...     return u, mass * v[-1] + h[-1] * u[-1] / 2
+    >>> print(check_interval_forces(one_interval))       # doctest: +ELLIPSIS +NORMALIZE_WHITESPACE
+    Not yet: 8 of 8 hidden cases are wrong. The first: for input mass = ... kg, q = [...] m, h = [...] s,
+    expected u = [...] N, got [...] ...
+    """
+    rng = np.random.default_rng(seed + 12)
+    cases = []
+    for i in range(8):
+        n = int(rng.integers(3, 13))
+        mass = round(float(rng.uniform(0.5, 5.0)), 2)
+        q = np.concatenate([[0.0], np.cumsum(np.round(rng.uniform(0.01, 0.1, n), 4))])
+        if i == 3:  # a motion that turns back
+            q[n // 2 + 1:] = q[n // 2 + 1:] - 2 * (q[n // 2 + 1:] - q[n // 2])
+        h = np.round(rng.uniform(0.02, 0.2, n), 4) if i % 2 else np.full(n, round(float(rng.uniform(0.02, 0.2)), 4))
+        u, end = _interval_forces_reference(mass, q, h)
+        cases.append(_Case((mass, q, h), f"mass = {mass!r} kg, q = {_fmt(q)} m, h = {_fmt(h)} s", (u, end)))
+
+    def compare(got, case):
+        u, end = case.expected
+        mass, q, h = case.args
+        if got is None:
+            return "expected the pair (u, end_residual), got None (is a `return` missing?)."
+        try:
+            gu, gend = got
+        except (TypeError, ValueError):
+            return f"expected the pair (u, end_residual), got {_fmt(got)}."
+        ref = _interval_forces_reference
+        hints = (
+            lambda a: "each DEL equation holds the forces of *two* intervals, h_{k-1} u_{k-1} / 2 + h_k u_k / 2; "
+                      "solve it for u_k with u_{k-1} already known." if np.allclose(
+                          a[1:], 2 * mass * np.diff(np.diff(q) / h) / h[1:], rtol=1e-6) else None,
+            lambda a: "the discrete forces are (h/2) u at each end of an interval, not h u."
+                      if np.allclose(a, ref(mass, q, h)[0] / 2, rtol=1e-6) else None,
+            lambda a: "the start condition: the momentum at rest is zero, so (h_0 / 2) u_0 = m (q_1 - q_0) / h_0."
+                      if not np.isclose(a[0], u[0], rtol=1e-6) else None,
+        )
+        problem = _compare_arrays(gu, u, name="u", unit="N", atol=0.0, rtol=1e-9, scale="max", hints=hints)
+        if problem:
+            return problem
+        try:
+            g = float(np.asarray(gend, dtype=float))
+        except (TypeError, ValueError):
+            return f"expected the end residual {_fmt(end)} N s, got {_fmt(gend)}."
+        scale = float(np.max(np.abs(u * h)))
+        if not abs(g - end) <= 1e-9 * scale:
+            text = f"expected end_residual = {_fmt(end)} N s, got {_fmt(g)} N s (tolerance 1e-9 of the largest impulse)."
+            if abs(g + end) <= 1e-9 * scale:
+                text += " Hint: the sign: (5.58) reads -p_n + D2 L_d(q_{n-1}, q_n) + (h_{n-1} / 2) u_{n-1} with p_n = 0."
+            return text
+        return None
+
+    return _run(interval_forces, cases, compare,
+                what="8 random carriages, nodes and steps; relative tolerance 1e-9",
+                raise_on_failure=raise_on_failure)
+
+
 # ====================================================================== chapter 6
 def check_generalized_force(generalized_force, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``generalized_force(robot, p, tau) -> F`` (3,): the torques as a force on the plate (6.17).
@@ -1754,6 +1846,7 @@ CHECKS: dict[int, tuple[Callable[..., CheckResult], ...]] = {
     2: (check_ik, check_fk, check_jacobian),
     3: (check_gravity_vector, check_mass_matrix, check_energies),
     4: (check_segment_rectangle, check_prm_edges, check_roulette_selection, check_min_distance),
-    5: (check_vlc_point, check_bellman_step, check_double_integrator, check_joint_velocity_cap),
+    5: (check_vlc_point, check_bellman_step, check_double_integrator, check_joint_velocity_cap,
+        check_interval_forces),
     6: (check_generalized_force, check_unknown_count, check_separating_line, check_path_cost),
 }

@@ -185,6 +185,14 @@ def velocity_cap(dq, qdot_max):
         return np.min(np.asarray(qdot_max) / np.abs(dq), axis=1)
 
 
+def interval_forces(mass, q, h):
+    v = np.diff(q) / h
+    u = [2 * mass * v[0] / h[0]]
+    for k in range(1, len(h)):
+        u.append((2 * mass * (v[k] - v[k - 1]) - h[k - 1] * u[-1]) / h[k])
+    return np.array(u), mass * v[-1] + h[-1] * u[-1] / 2
+
+
 def generalized_force(robot, p, tau):
     J = robot.jacobian(robot.ik(p))
     return np.linalg.solve(J.T, tau)
@@ -233,6 +241,7 @@ REFERENCE = {
     ex.check_bellman_step: bellman_step,
     ex.check_double_integrator: rest_to_rest,
     ex.check_joint_velocity_cap: velocity_cap,
+    ex.check_interval_forces: interval_forces,
     ex.check_generalized_force: generalized_force,
     ex.check_unknown_count: unknown_count,
     ex.check_separating_line: separates,
@@ -253,10 +262,37 @@ PACKAGE = {
     ex.check_segment_rectangle: lambda a, b, lo, hi: bool(pl.Rectangle(lo, hi).intersects_segments([a], [b])[0]),
     ex.check_min_distance: lambda path, obs: float(min(o.segment_distance(path[:-1], path[1:]).min() for o in obs)),
     ex.check_generalized_force: lambda robot, p, tau: sp.generalized_force(robot, p, p, tau),
+    ex.check_interval_forces: lambda m, q, h: _package_interval_forces(m, q, h),
 }
 
 
+def _package_interval_forces(mass, q, h):
+    """The package's DMOC residuals: solve the first n conditions for u, report the last one's residual."""
+    from deltacourse import dmoc
+
+    carriage = dmoc.discretize(lambda qq, vv: 0.5 * mass * vv[0] ** 2, 1)
+    n = len(h)
+    zero = dmoc.del_residuals(carriage, q[:, None], np.zeros((n, 1)), h)[:, 0]
+    # every residual is linear in u: row k holds (h_{k-1} u_{k-1} + h_k u_k) / 2
+    A = np.zeros((n + 1, n))
+    for k in range(n):
+        unit = np.zeros((n, 1))
+        unit[k] = 1.0
+        A[:, k] = dmoc.del_residuals(carriage, q[:, None], unit, h)[:, 0] - zero
+    u = np.linalg.solve(A[:n], -zero[:n])
+    return u, float(zero[n] + A[n] @ u)
+
+
 # ====================================================================== plausible wrong answers
+def _forces_from(mass, q, h, u0):
+    """The recursion of the DEL equations from a given first force."""
+    v = np.diff(q) / h
+    u = [u0]
+    for k in range(1, len(h)):
+        u.append((2 * mass * (v[k] - v[k - 1]) - h[k - 1] * u[-1]) / h[k])
+    return np.array(u), mass * v[-1] + h[-1] * u[-1] / 2
+
+
 def _other_root_ik(robot, p):
     out = np.empty(3)
     for leg in range(3):
@@ -482,6 +518,17 @@ WRONG = {  # check -> [(name, wrong function, a fragment of the hint it should g
         ("no absolute value", lambda dq, qd: np.min(np.where(dq == 0, np.inf, np.asarray(qd) / np.where(
             dq == 0, 1.0, dq)), axis=1), "negative"),
         ("ignores the per-joint limits", lambda dq, qd: velocity_cap(dq, np.min(qd)), None),
+    ],
+    ex.check_interval_forces: [
+        ("one interval per DEL equation", lambda m, q, h: (
+            np.r_[2 * m * np.diff(q)[0] / h[0] ** 2, 2 * m * np.diff(np.diff(q) / h) / h[1:]],
+            interval_forces(m, q, h)[1]), "two* intervals"),
+        ("forces h u instead of (h/2) u", lambda m, q, h: (interval_forces(m, q, h)[0] / 2,
+                                                           interval_forces(m, q, h)[1]), "not h u"),
+        ("start condition without the factor 2", lambda m, q, h: _forces_from(m, q, h, m * (q[1] - q[0]) / h[0] ** 2),
+         "start condition"),
+        ("end residual with the wrong sign", lambda m, q, h: (interval_forces(m, q, h)[0],
+                                                             -interval_forces(m, q, h)[1]), "the sign"),
     ],
     ex.check_generalized_force: [
         ("J^{-1} instead of J^{-T}", lambda r, p, t: np.linalg.solve(_force_matrix(r, p), t), "without the transpose"),
