@@ -432,7 +432,7 @@ def _table_5_example(k: int, quick: bool, robot: DeltaRobot) -> list[Row]:
         Row(table, "criterion (5.44): reference joint", th["dp_joint"]["criterion_joint"], crit, "index",
             "the smallest Σ|Δq|"),
         Row(table, "DP joint space, criterion's joint", th["dp_joint"]["cost_s"][th["dp_joint"]["criterion_joint"] - 1],
-            _num(crit_time), "s"),
+            _num(crit_time), "s", "the other joints by (5.42), as the thesis"),
         Row(table, "DP path parameter", th["dp_path_s"], dpp.total_time, "s",
             f"{n} × {n} grid; ṡ grid up to the reachable peak, not 5 m/s"),
         Row(table, "phase-plane", th["phase_plane_s"], pp.total_time, "s", "exact on its nodes"),

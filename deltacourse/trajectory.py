@@ -866,6 +866,7 @@ def dp_joint(
     at_turning: str = "path",
     clock_tol: float = 0.05,
     tau_max=None,
+    other_joints: str = "thesis",
 ) -> Trajectory:
     """Dynamic programming in joint space (Singh and Leu, with the thesis' modification; §5.2.2, Algorithm 5).
 
@@ -875,13 +876,29 @@ def dp_joint(
 
         Δt_k = 2 (q_i[k+1] - q_i[k]) / (qdot_i[k] + qdot_i[k+1]).
 
-    Every other joint must cover its own step in the same ``Δt_k``, staying on the path: as long as
-    ``q_i`` is monotone the path is a function of it, ``q_j = q_j(q_i)``, so the other joints'
-    velocities follow from the path, ``qdot_j = f_j' sdot`` with ``sdot = qdot_i / f_i'``, and so do
-    their accelerations, ``qddot = f'' sdot² + f' sddot`` with ``sddot = (qddot_i - f_i'' sdot²) / f_i'``.
-    The thesis' modification: the torques (5.37) of *all* joints are checked at both ends of the
-    interval, and the velocities of all joints against ``qdot_max``. The cost is the time; Bellman's
-    recursion (5.43) is vectorized over each stage's ``n_v x n_v`` transitions.
+    Every other joint must cover its own step in the same ``Δt_k``. Two ways to make it do so
+    (``other_joints``):
+
+    * ``"thesis"`` (default), the thesis' (5.42): every joint moves with constant acceleration in
+      ``Δt_k``. It arrives at node ``k + 1`` with its velocity on the path, ``f_m' sdot_{k+1}``
+      (``sdot = qdot_i / f_i'``), so it must leave node ``k`` with
+      ``qdot_m[k] = 2 (q_m[k+1] - q_m[k]) / Δt_k - qdot_m[k+1]`` and accelerate by
+      ``(qdot_m[k+1] - qdot_m[k]) / Δt_k`` (5.40). The torques (5.37) follow from the inverse
+      dynamics with these velocities and accelerations. In the first interval (5.42) would let the
+      other joints leave the start with a velocity although the robot is at rest; there they stay
+      on the path as with ``"path"``. Elsewhere ``qdot_m[k]`` is in general not the velocity
+      ``f_m' sdot_k`` with which the joint arrived at node ``k`` from the interval before: the motion
+      has small velocity jumps at the nodes (``info["velocity_jump"]``: the largest, as a fraction of
+      the peak joint speed; they shrink like the grid spacing), which make the DP slightly optimistic.
+    * ``"path"``: the other joints stay on the path. As long as ``q_i`` is monotone the path is a
+      function of it, so their velocities follow from it, ``qdot_m = f_m' sdot``, and so do their
+      accelerations, ``qddot = f'' sdot² + f' sddot`` with ``sddot = (qddot_i - f_i'' sdot²) / f_i'``.
+      No jumps, but where ``f_i'`` changes quickly the constant ``qddot_i`` forces a poor profile of
+      ``sdot`` (chapter 5: +6.4 % on the spiral at 50 x 50 against +2.9 % for ``"thesis"``).
+
+    The thesis' modification: the torques of *all* joints are checked at both ends of the interval,
+    and the velocities of all joints against ``qdot_max``. The cost is the time; Bellman's recursion
+    (5.43) is vectorized over each stage's ``n_v x n_v`` transitions.
 
     The velocity grid of the reference joint at node ``k`` spans the range the path allows there,
     ``qdot_i = f_i'(s_k) sdot`` for ``n_v`` values of ``sdot`` in ``[0, sdot_max]`` (a grid uniform in
@@ -917,12 +934,18 @@ def dp_joint(
         standing still (``clock_tol=0`` only flags intervals where it turns round).
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
+    other_joints : {"thesis", "path"}
+        How the other joints cover their steps, see above. The velocity jumps of ``"thesis"`` relax
+        the problem, so its time is not bound to stay above the phase-plane time on the same nodes
+        (the thesis' own Table 5.2 has its DP with joint 1 below its phase-plane method).
 
     Returns
     -------
     Trajectory
         ``method = "dp-joint"``, ``reference`` the joint used; ``t`` from the steps (5.41).
-        ``info``: ``sums`` (criterion 5.44, rad), ``turning_s`` (centres of the intervals where the
+        ``info``: ``velocity_jump`` and ``velocity_jumps`` (``"thesis"`` only: the largest jump as a
+        fraction of the peak joint speed, and every joint's jump at every node in rad/s),
+        ``sums`` (criterion 5.44, rad), ``turning_s`` (centres of the intervals where the
         reference joint turns round or nearly stands still).
 
     Raises
@@ -947,6 +970,8 @@ def dp_joint(
     n_v = _check_int(n_v, "n_v", 2)
     if at_turning not in ("path", "reject"):
         raise ValueError(f"at_turning must be 'path' or 'reject', got {at_turning!r}")
+    if other_joints not in ("path", "thesis"):
+        raise ValueError(f"other_joints must be 'path' or 'thesis', got {other_joints!r}")
     if not (np.isfinite(clock_tol) and 0.0 <= clock_tol < 1.0):
         raise ValueError(f"clock_tol must lie in [0, 1), got {clock_tol!r}")
     jp = _joint_path(robot, path)
@@ -959,6 +984,9 @@ def dp_joint(
         "s": s, "q": q, "dq": dq, "ddq": ddq, "m": m, "c": c, "g": g,
         "v": _velocity_grid(sdot_max, vlc, n_v, _reachable_peak(robot, jp, n_s, tmax)), "vlc": vlc, "tmin": tmin, "tmax": tmax,
         "clock_tol": float(clock_tol),
+        "other_joints": other_joints,
+        "quadratic": _quadratic_dynamics(robot, q) if other_joints == "thesis" else None,
+        "qdot_max": None if qdot_max is None else np.broadcast_to(np.asarray(qdot_max, dtype=float), (3,)),
     }
     nodes["vel_ok"] = _velocity_ok(dq, nodes["v"], qdot_max)
     steps = np.abs(np.diff(q, axis=0))
@@ -1021,6 +1049,8 @@ def _dp_joint_one(ref: int, nd: dict, at_turning: str) -> Trajectory:
                 dt = 2 * dqi[k] / (qa[:, None] + qb[None, :])  # (5.41)
             dt = np.where(np.isfinite(dt) & (dt > 0), dt, np.inf)
             qdd_i = (qb[None, :] ** 2 - qa[:, None] ** 2) / (2 * dqi[k])  # (5.40)
+            if nd["other_joints"] == "thesis" and k > 0:  # from rest: the first interval stays on the path
+                return _thesis_stage(nd, k, v, dt, lo, hi)
             # the path's acceleration that makes joint i accelerate so, at either end
             sdd_a = (qdd_i - fii[k] * v2[:, None]) / fi[k]
             sdd_b = (qdd_i - fii[k + 1] * v2[None, :]) / fi[k + 1]
@@ -1061,11 +1091,69 @@ def _dp_joint_one(ref: int, nd: dict, at_turning: str) -> Trajectory:
         "vlc": nd["vlc"],
         "sdot_max": float(v[-1]),
     }
-    msg = f"reference joint {ref}"
+    if nd["other_joints"] == "thesis":
+        # (5.42): the velocities with which the joints leave node k, against those they arrived with
+        leave = 2 * np.diff(q, axis=0) / dts[:, None] - dq[1:] * sdot[1:, None]
+        on_path = turning | (np.arange(n_s) == 0)
+        jump = np.where(on_path[:, None], 0.0, np.abs(leave - dq[:-1] * sdot[:-1, None]))
+        info["velocity_jump"] = float(jump.max() / max(float(np.max(np.abs(dq * sdot[:, None]))), 1e-300))
+        info["velocity_jumps"] = jump
+    msg = f"reference joint {ref}" + (", other joints by (5.42)" if nd["other_joints"] == "thesis" else "")
     if turning.any():
         verb = "timed by the path parameter" if at_turning == "path" else "rejected"
         msg += f"; {int(turning.sum())} interval(s) where it turns round {verb}"
     return _dp_trajectory("dp-joint", s, sdot, q, dq, m, c, g, tmax, info, t=t, tau=tau, reference=ref, message=msg)
+
+
+def _quadratic_dynamics(robot: DeltaRobot, q: np.ndarray):
+    """``tau = M qddot + qdot^T K qdot + G`` at every node: ``M`` (n, 3, 3), ``K`` (n, 3, 3, 3), ``G`` (n, 3).
+
+    The inverse dynamics (A.13) is linear in ``qddot`` and exactly quadratic in ``qdot`` (``C qdot``
+    with ``C`` linear in ``qdot``), so seven evaluations per node give its coefficients;
+    ``tau_l = sum_j M_lj qddot_j + sum_ij K_lij qdot_i qdot_j + G_l`` (``K`` symmetric in ``i, j``).
+    """
+    from .dynamics import inverse_dynamics
+
+    n = len(q)
+    z = np.zeros_like(q)
+    G = inverse_dynamics(robot, q, z, z)
+    eye = np.eye(3)
+    M = np.stack([inverse_dynamics(robot, q, z, np.broadcast_to(eye[j], q.shape)) - G for j in range(3)], axis=2)
+    quad = {}
+    for i in range(3):
+        for j in range(i, 3):
+            a = np.broadcast_to(eye[i] + eye[j] if i != j else eye[i], q.shape)
+            quad[i, j] = inverse_dynamics(robot, q, a, z) - G
+    K = np.empty((n, 3, 3, 3))
+    for i in range(3):
+        K[:, :, i, i] = quad[i, i]
+        for j in range(i + 1, 3):
+            K[:, :, i, j] = K[:, :, j, i] = 0.5 * (quad[i, j] - quad[i, i] - quad[j, j])
+    return M, K, G
+
+
+def _thesis_stage(nd: dict, k: int, v: np.ndarray, dt: np.ndarray, lo, hi):
+    """Interval ``k`` of DP in joint space with every joint at constant acceleration, (5.40)-(5.42).
+
+    Returns ``(dt, ok, ta, tb)`` like the path version: ``ta``, ``tb`` are the torques (3, n_v, n_v)
+    at both nodes from the inverse dynamics with the velocities of (5.42) and the accelerations.
+    """
+    q, dq = nd["q"], nd["dq"]
+    M, K, G = nd["quadratic"]
+    good = np.isfinite(dt)
+    step = np.where(good, dt, 1.0)
+    qb = dq[k + 1][None, :] * v[:, None]  # every joint's path velocity at node k+1, per b
+    vk = 2 * (q[k + 1] - q[k])[None, None, :] / step[..., None] - qb[None, :, :]  # (5.42), (n_v, n_v, 3)
+    acc = (qb[None, :, :] - vk) / step[..., None]
+    ta = (np.einsum("lj,abj->lab", M[k], acc) + np.einsum("lij,abi,abj->lab", K[k], vk, vk, optimize=True)
+          + G[k][:, None, None])
+    tb = (np.einsum("lj,abj->lab", M[k + 1], acc) + np.einsum("lij,bi,bj->lb", K[k + 1], qb, qb)[:, None, :]
+          + G[k + 1][:, None, None])
+    ok = good & nd["vel_ok"][k + 1][None, :]
+    if nd["qdot_max"] is not None:
+        ok &= np.all(np.abs(vk) <= nd["qdot_max"] * (1 + 1e-12), axis=2)
+    ok &= np.all((ta >= lo) & (ta <= hi) & (tb >= lo) & (tb <= hi), axis=0)
+    return np.where(good, dt, np.inf), ok, ta, tb
 
 
 # ====================================================================== DMOC

@@ -177,7 +177,9 @@ def test_course_values_plausible(quick_run):
         pp = _course(run, table, "phase-plane")
         assert _course(run, table, "DP path parameter") >= pp - 1e-9
         for i in (1, 2, 3):
-            assert pp - 1e-9 <= _course(run, table, f"DP joint space, reference joint {i}") <= 1.3 * pp
+            # the velocity jumps of (5.42) relax the problem: DP in joint space is not bound to stay
+            # above the phase-plane time (measured +0.8 % to +5.0 %; the thesis' Table 5.2 is below)
+            assert 0.97 * pp <= _course(run, table, f"DP joint space, reference joint {i}") <= 1.3 * pp
             assert _course(run, table, f"Σ|Δq| of joint {i}") > 0
         assert _course(run, table, "DMOC") == pytest.approx(pp, rel=0.03)  # measured -2.0 %, -0.8 %
         assert _course(run, table, "criterion (5.44): reference joint") in (1, 2, 3)

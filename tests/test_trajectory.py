@@ -217,18 +217,74 @@ def test_select_reference_joint(spiral, helix):
         assert joint == int(np.argmin(sums)) + 1
 
 
-@pytest.mark.parametrize("name, n, tol", [("spiral", 200, 0.05), ("helix", 80, 0.05)])
-def test_dp_joint_with_criterion(name, n, tol, spiral, helix, reference_times):
-    """The criterion's joint: within 5 % of the optimum on Example 2 at the thesis' N = 80. On the
-    spiral the reference joint's clock costs 6-7 % at N = 50, which misses the 5 % target (the
-    book shows it); the error is first order, and at N = 200 the method is within 5 %."""
+@pytest.mark.parametrize("name, n", [("spiral", 50), ("helix", 80)])
+def test_dp_joint_with_criterion(name, n, spiral, helix, reference_times):
+    """The criterion's joint with the thesis' (5.42): within 5 % of toppra at the thesis' N
+    (measured +2.9 % and +1.6 %), and not below the continuous optimum (measured +5.9 %, +2.3 %)."""
     jp = spiral if name == "spiral" else helix
     traj = dp_joint(ROBOT, jp, n_s=n, n_v=n)
     assert traj.reference == select_reference_joint(ROBOT, jp, n)[0]
-    ref = reference_times[(name, n)]
-    assert ref <= traj.total_time <= (1 + tol) * ref
+    assert traj.total_time == pytest.approx(reference_times[(name, n)], rel=0.05)
+    assert traj.total_time >= reference_times[(name, 1000)]
     assert np.max(np.abs(traj.tau)) <= TAU * (1 + 1e-6)
     assert traj.t[-1] == pytest.approx(traj.total_time)
+    # the velocities of (5.42) jump at the nodes: a few per cent of the peak speed at most here
+    assert 0.0 < traj.info["velocity_jump"] <= 0.1  # measured 0.040 and 0.012
+    # rest at the start holds for every joint: the first interval keeps the other joints on the path
+    assert np.all(traj.info["velocity_jumps"][0] == 0.0)
+    assert "(5.42)" in traj.message
+
+
+def test_dp_joint_velocity_jumps_shrink(spiral):
+    coarse = dp_joint(ROBOT, spiral, n_s=50, n_v=50, reference=3)
+    fine = dp_joint(ROBOT, spiral, n_s=200, n_v=200, reference=3)
+    jc, jf = coarse.info["velocity_jumps"], fine.info["velocity_jumps"]
+    assert jc.shape == (50, 3) and jf.shape == (200, 3)
+    # the typical jump falls faster than the spacing (measured 0.0035 -> 0.0002 of the peak speed)
+    peak_c, peak_f = np.abs(coarse.dtheta).max(), np.abs(fine.dtheta).max()
+    assert np.median(jf[jf > 0]) / peak_f < 0.25 * np.median(jc[jc > 0]) / peak_c
+    assert fine.info["velocity_jump"] < coarse.info["velocity_jump"]
+
+
+def test_dp_joint_on_the_path(spiral, helix, reference_times):
+    """other_joints="path": no velocity jumps, never faster than the exact optimum on the same nodes;
+    on the spiral its clock costs 6.4 % at 50 x 50 (the 5 % of the thesis' variant is missed) and
+    3 % at 200 x 200."""
+    for jp, name, n, tol in ((spiral, "spiral", 200, 0.05), (helix, "helix", 80, 0.05)):
+        traj = dp_joint(ROBOT, jp, n_s=n, n_v=n, other_joints="path")
+        assert "velocity_jump" not in traj.info and "(5.42)" not in traj.message
+        ref = reference_times[(name, n)]
+        assert ref <= traj.total_time <= (1 + tol) * ref
+    slow = dp_joint(ROBOT, spiral, n_s=50, n_v=50, other_joints="path")
+    assert slow.total_time > dp_joint(ROBOT, spiral, n_s=50, n_v=50).total_time
+    with pytest.raises(ValueError, match="other_joints"):
+        dp_joint(ROBOT, spiral, n_s=10, n_v=10, other_joints="free")
+
+
+def test_dp_joint_thesis_variant_checks_every_velocity(helix):
+    # the joint-velocity limit holds for the velocities of (5.42) with which the joints leave each node
+    qd = 12.0
+    traj = dp_joint(ROBOT, helix, n_s=40, n_v=40, reference=1, qdot_max=qd)
+    free = dp_joint(ROBOT, helix, n_s=40, n_v=40, reference=1)
+    assert traj.total_time > free.total_time
+    assert np.abs(traj.dtheta).max() <= qd * (1 + 1e-9)
+    dts = np.diff(traj.t)
+    leave = 2 * np.diff(traj.theta, axis=0) / dts[:, None] - traj.dtheta[1:]
+    timed_by_s = np.isin(traj.s[:-1] + 0.5 * np.diff(traj.s), traj.info["turning_s"])
+    assert np.abs(leave[~timed_by_s]).max() <= qd * (1 + 1e-9)
+
+
+def test_quadratic_dynamics_reproduce_the_inverse_dynamics():
+    from deltacourse.dynamics import inverse_dynamics
+    from deltacourse.trajectory import _quadratic_dynamics
+
+    rng = np.random.default_rng(3)
+    q = np.array([ROBOT.ik(p) for p in ROBOT.sample_workspace(20, seed=4)])
+    M, K, G = _quadratic_dynamics(ROBOT, q)
+    v, a = rng.normal(0, 8, (20, 3)), rng.normal(0, 200, (20, 3))
+    tau = np.einsum("nlj,nj->nl", M, a) + np.einsum("nlij,ni,nj->nl", K, v, v) + G
+    assert np.allclose(tau, inverse_dynamics(ROBOT, q, v, a), rtol=1e-12, atol=1e-10)
+    assert np.allclose(K, np.swapaxes(K, 2, 3))
 
 
 def test_dp_joint_all_references(helix):
