@@ -1100,6 +1100,30 @@ def _reachability_guess(robot, q, dq, ddq, s, tmax) -> np.ndarray:
     return 2 * ds / (v[:-1] + v[1:])
 
 
+def _increasing_nodes(s, name: str, min_intervals: int) -> np.ndarray:
+    """A finite, strictly increasing vector of at least ``min_intervals + 1`` path parameters."""
+    a = _finite_vector(s, name)
+    if len(a) < min_intervals + 1:
+        raise ValueError(f"{name} must hold at least {min_intervals + 1} nodes (n >= {min_intervals} intervals), got {len(a)}")
+    if not np.all(np.diff(a) > 0):
+        raise ValueError(f"{name} must be strictly increasing")
+    return a
+
+
+def _joint_path_values(joint_path, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``f``, ``f'``, ``f''`` of a joint path at ``s``, each checked finite with shape ``(len(s), 3)``."""
+    parts = []
+    for name in ("q", "dq", "ddq"):
+        fn = getattr(joint_path, name, None)
+        if not callable(fn):
+            raise ValueError(f"joint_path must provide a method {name}(s)")
+        a = np.asarray(fn(s), dtype=float)
+        if a.shape != (len(s), 3) or not np.all(np.isfinite(a)):
+            raise ValueError(f"joint_path.{name}(s) must return finite values of shape ({len(s)}, 3), got {a.shape}")
+        parts.append(a)
+    return parts[0], parts[1], parts[2]
+
+
 def solve_path(
     robot,
     joint_path,
@@ -1160,23 +1184,10 @@ def solve_path(
         Wrong shapes, non-finite values, fewer than 3 intervals, non-increasing nodes,
         ``tau_max <= 0``.
     """
-    s = _finite_vector(s_nodes, "s_nodes")
+    s = _increasing_nodes(s_nodes, "s_nodes", 3)
     n = len(s) - 1
-    if n < 3:
-        raise ValueError(f"s_nodes must hold at least 4 nodes (n >= 3 intervals), got {len(s)}")
-    if not np.all(np.diff(s) > 0):
-        raise ValueError("s_nodes must be strictly increasing")
     tmax = _limit_vector(robot.tau_max if tau_max is None else tau_max, 3, "tau_max")
-    parts = []
-    for name in ("q", "dq", "ddq"):
-        fn = getattr(joint_path, name, None)
-        if not callable(fn):
-            raise ValueError(f"joint_path must provide a method {name}(s)")
-        a = np.asarray(fn(s), dtype=float)
-        if a.shape != (n + 1, 3) or not np.all(np.isfinite(a)):
-            raise ValueError(f"joint_path.{name}(s) must return finite values of shape ({n + 1}, 3), got {a.shape}")
-        parts.append(a)
-    q, dq, ddq = parts
+    q, dq, ddq = _joint_path_values(joint_path, s)
     sys = _delta_mechanics(robot)
 
     if h_guess is None:
@@ -1488,12 +1499,8 @@ def solve_on_path(
     >>> sol.converged, round(sol.total_time, 6), sol.s.round(6).tolist()
     (True, 2.0, [0.0, 0.125, 0.5, 0.875, 1.0])
     """
-    s0 = _finite_vector(s_guess, "s_guess")
+    s0 = _increasing_nodes(s_guess, "s_guess", 2)
     n = len(s0) - 1
-    if n < 2:
-        raise ValueError(f"s_guess must hold at least 3 nodes, got {len(s0)}")
-    if not np.all(np.diff(s0) > 0):
-        raise ValueError("s_guess must be strictly increasing")
     if not callable(curve):
         raise ValueError(f"curve must be a callable curve(s) -> (m, dof) array, got {curve!r}")
     q_ends = np.asarray(curve(s0[[0, -1]]), dtype=float)
@@ -1614,13 +1621,11 @@ def solve_along_path(
         raise ValueError(f"n must be an integer >= 3, got {n!r}")
     n = int(n)
     tmax = _limit_vector(robot.tau_max if tau_max is None else tau_max, 3, "tau_max")
-    for name in ("q", "dq", "ddq"):
-        if not callable(getattr(joint_path, name, None)):
-            raise ValueError(f"joint_path must provide a method {name}(s)")
     length = float(joint_path.length)
+    sf = np.linspace(0.0, length, 1001)
+    qf, dqf, ddqf = _joint_path_values(joint_path, sf)
     if timing is None:
-        sf = np.linspace(0.0, length, 1001)
-        hf = _reachability_guess(robot, joint_path.q(sf), joint_path.dq(sf), joint_path.ddq(sf), sf, tmax)
+        hf = _reachability_guess(robot, qf, dqf, ddqf, sf, tmax)
         tf = np.concatenate([[0.0], np.cumsum(hf)])
     else:
         tf, sf = (np.asarray(a, dtype=float).ravel() for a in timing)

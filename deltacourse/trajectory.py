@@ -580,19 +580,7 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     msg = f"{len(on_vlc)} switching point(s) on the velocity limit curve"
     if worst > 1e-9 * max(1.0, float(np.max(np.abs(u)))):
         msg += f" (rounding: a step needed {worst:.2e} m/s^2 of slack)"
-    return Trajectory(
-        total_time=float(t[-1]),
-        t=t,
-        s=s,
-        sdot=sdot,
-        sddot=u,
-        theta=q,
-        dtheta=dq * sdot[:, None],
-        tau=tau,
-        method="phase-plane",
-        message=msg,
-        info=info,
-    )
+    return _assemble_trajectory("phase-plane", s, sdot, q, dq, m, c, g, tmax, info, t=t, tau=tau, message=msg, sddot=u)
 
 
 # ====================================================================== dynamic programming
@@ -774,16 +762,18 @@ def dp_path(
             f"dp_path found no admissible motion on the {n_s + 1} x {n_v} grid up to sdot_max = {v[-1]:.3f} m/s; "
             "refine the velocity grid (n_v) or the path grid (n_s)"
         )
-    return _dp_trajectory(
+    return _assemble_trajectory(
         "dp-path", s, v[idx], q, dq, m, c, g, tmax,
         {"cost": cost, "grid": v, "weight": weight, "vlc": vlc, "sdot_max": float(v[-1])},
     )
 
 
-def _dp_trajectory(method, s, sdot, q, dq, m, c, g, tmax, info, t=None, tau=None, reference=None, message=""):
-    """Assemble a Trajectory from node velocities (and, optionally, the method's own times and torques)."""
+def _assemble_trajectory(method, s, sdot, q, dq, m, c, g, tmax, info, t=None, tau=None, reference=None, message="",
+                   sddot=None):
+    """Assemble a Trajectory from node velocities (and, optionally, the method's own times, torques and sddot)."""
     node_tau, sdd = _node_torques(m, c, g, s, sdot)
     tau = node_tau if tau is None else tau
+    sdd = sdd if sddot is None else sddot
     t = _time_from_nodes(s, sdot) if t is None else t
     dt = np.diff(t)
     u2 = np.sum((tau / tmax) ** 2, axis=1)
@@ -845,7 +835,11 @@ def select_reference_joint(robot: DeltaRobot, path, n: int = 50) -> tuple[int, n
     """
     n = _check_int(n, "n", 1)
     jp = _joint_path(robot, path)
-    q = jp.q(np.linspace(0.0, jp.length, n + 1))
+    return _criterion(jp.q(np.linspace(0.0, jp.length, n + 1)))
+
+
+def _criterion(q: np.ndarray) -> tuple[int, np.ndarray]:
+    """(5.44) on the joint angles ``q`` at the nodes: the reference joint (1-based) and the sums."""
     steps = np.abs(np.diff(q, axis=0))
     sums = steps.sum(axis=0)
     moving = ~np.any(steps < 1e-9, axis=0)
@@ -989,9 +983,7 @@ def dp_joint(
         "qdot_max": None if qdot_max is None else np.broadcast_to(np.asarray(qdot_max, dtype=float), (3,)),
     }
     nodes["vel_ok"] = _velocity_ok(dq, nodes["v"], qdot_max)
-    steps = np.abs(np.diff(q, axis=0))
-    sums = steps.sum(axis=0)
-    nodes["sums"] = sums
+    nodes["sums"] = np.abs(np.diff(q, axis=0)).sum(axis=0)
 
     if reference == "all":
         results, errors = {}, {}
@@ -1008,11 +1000,7 @@ def dp_joint(
 
         return replace(results[best], info=dict(results[best].info, by_reference=by_ref, by_reference_errors=errors))
     if reference is None:
-        moving = ~np.any(steps < 1e-9, axis=0)
-        if not np.any(moving):
-            raise ValueError("every joint is stationary somewhere on the path; no reference joint qualifies")
-        cand = np.flatnonzero(moving)
-        reference = int(cand[np.argmin(sums[cand])]) + 1
+        reference = _criterion(q)[0]
     if isinstance(reference, bool) or reference not in (1, 2, 3):
         raise ValueError(f"reference must be 1, 2, 3, 'all' or None, got {reference!r}")
     return _dp_joint_one(int(reference), nodes, at_turning)
@@ -1102,7 +1090,7 @@ def _dp_joint_one(ref: int, nd: dict, at_turning: str) -> Trajectory:
     if turning.any():
         verb = "timed by the path parameter" if at_turning == "path" else "rejected"
         msg += f"; {int(turning.sum())} interval(s) where it turns round {verb}"
-    return _dp_trajectory("dp-joint", s, sdot, q, dq, m, c, g, tmax, info, t=t, tau=tau, reference=ref, message=msg)
+    return _assemble_trajectory("dp-joint", s, sdot, q, dq, m, c, g, tmax, info, t=t, tau=tau, reference=ref, message=msg)
 
 
 def _quadratic_dynamics(robot: DeltaRobot, q: np.ndarray):
@@ -1244,7 +1232,7 @@ def dmoc(
     sdot = np.concatenate([[0.0], 0.5 * (speed[:-1] + speed[1:]), [0.0]])
     tau = u if len(u) == n + 1 else np.concatenate([u, u[-1:]])
     q, dq, _, m, c, g = _path_data(robot, jp, s)
-    traj = _dp_trajectory(
+    traj = _assemble_trajectory(
         "dmoc", s, sdot, q, dq, m, c, g, tmax, {"solution": sol, "h": h, "nodes": nodes}, t=t, tau=tau,
         message=str(getattr(sol, "message", "")),
     )

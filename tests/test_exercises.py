@@ -185,12 +185,17 @@ def velocity_cap(dq, qdot_max):
         return np.min(np.asarray(qdot_max) / np.abs(dq), axis=1)
 
 
-def interval_forces(mass, q, h):
+def _forces_from(mass, q, h, u0):
+    """The recursion of the DEL equations from a given first force."""
     v = np.diff(q) / h
-    u = [2 * mass * v[0] / h[0]]
+    u = [u0]
     for k in range(1, len(h)):
         u.append((2 * mass * (v[k] - v[k - 1]) - h[k - 1] * u[-1]) / h[k])
     return np.array(u), mass * v[-1] + h[-1] * u[-1] / 2
+
+
+def interval_forces(mass, q, h):
+    return _forces_from(mass, q, h, 2 * mass * (q[1] - q[0]) / h[0] ** 2)
 
 
 def generalized_force(robot, p, tau):
@@ -284,15 +289,6 @@ def _package_interval_forces(mass, q, h):
 
 
 # ====================================================================== plausible wrong answers
-def _forces_from(mass, q, h, u0):
-    """The recursion of the DEL equations from a given first force."""
-    v = np.diff(q) / h
-    u = [u0]
-    for k in range(1, len(h)):
-        u.append((2 * mass * (v[k] - v[k - 1]) - h[k - 1] * u[-1]) / h[k])
-    return np.array(u), mass * v[-1] + h[-1] * u[-1] / 2
-
-
 def _other_root_ik(robot, p):
     out = np.empty(3)
     for leg in range(3):
