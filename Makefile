@@ -32,13 +32,16 @@ vendor: $(VENDOR)
 
 install: $(STAMP) $(VENDOR)
 
+# while the book is built, interactive studies precompute their panes (deltacourse/explorer.py)
+STATIC := DELTACOURSE_STATIC_WIDGETS=1
+
 book: $(STAMP) $(VENDOR)
-	$(BIN)/jupyter-book build . $(JB_FLAGS)
+	$(STATIC) $(BIN)/jupyter-book build . $(JB_FLAGS)
 	@$(MAKE) --no-print-directory no-strays
 
 # the build with warnings as errors, as CI runs it
 book-strict: $(STAMP) $(VENDOR)
-	$(BIN)/jupyter-book build . -W -n --keep-going
+	$(STATIC) $(BIN)/jupyter-book build . -W -n --keep-going
 	@$(MAKE) --no-print-directory no-strays
 
 test: $(STAMP)
@@ -60,7 +63,7 @@ student-notebooks: $(STAMP)
 
 book-student: $(STAMP) $(VENDOR)
 	$(PY) tools/editions.py book --out _build/student-src
-	$(BIN)/jupyter-book build _build/student-src $(JB_FLAGS)
+	$(STATIC) $(BIN)/jupyter-book build _build/student-src $(JB_FLAGS)
 	@echo "student edition: _build/student-src/_build/html/index.html"
 	@$(MAKE) --no-print-directory no-strays
 

@@ -52,6 +52,7 @@ __all__ = [
     "PlanResult",
     "Roadmap",
     "path_length",
+    "penetration_depth",
     "is_collision_free",
     "segments_collision_free",
     "smooth_path",
@@ -385,6 +386,24 @@ def path_length(points: ArrayLike) -> float:
     """
     p = _as_points(points)
     return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
+
+
+def penetration_depth(points: ArrayLike, obstacle: Obstacle, per_segment: int = 400) -> float:
+    """How deep the polyline through ``points`` cuts into ``obstacle`` (m; 0 if it stays outside).
+
+    Each segment is sampled at ``per_segment + 1`` points and the most negative signed distance
+    is returned with its sign flipped.
+
+    >>> sq = Rectangle((0, 0), (1, 1))
+    >>> penetration_depth([(-1, 0.5), (2, 0.5)], sq)
+    0.5
+    >>> penetration_depth([(-1, 2), (2, 2)], sq)
+    0.0
+    """
+    p = _as_points(points)
+    w = np.linspace(0.0, 1.0, per_segment + 1)[:, None]
+    dense = np.concatenate([a + w * (b - a) for a, b in zip(p[:-1], p[1:])])
+    return float(max(0.0, -np.min(obstacle.signed_distance(dense))))
 
 
 def segments_collision_free(a: ArrayLike, b: ArrayLike, obstacles: Iterable[Obstacle],

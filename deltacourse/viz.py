@@ -1305,6 +1305,98 @@ def plot_obstacles(ax, obstacles: Iterable[Any], color: str = "tab:red", alpha: 
     return ax
 
 
+def plot_scene(ax, obstacles: Iterable[Any] = (), start=None, goal=None, bounds=None, *,
+               lim: float | tuple = 0.115, title: str = "", labels: bool = False, ticks: float = 0.05):
+    """A planning scene in the plate's plane: the workspace box, obstacles, start (circle), goal (star).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes or None
+    obstacles : iterable
+        Rectangles, circles or polygons of :mod:`deltacourse.planning`.
+    start, goal : array_like, optional
+        Only their x-y coordinates are drawn.
+    bounds : ((xmin, xmax), (ymin, ymax)), optional
+        Drawn as a dashed box.
+    lim : float or ((x0, x1), (y0, y1))
+        Half-width of a centred square window, or the window itself.
+    title : str
+    labels : bool
+        Write "start" and "goal" beside the markers.
+    ticks : float
+        Distance of the major ticks (m).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from deltacourse.planning import Rectangle, WORKSPACE_XY
+    >>> ax = plot_scene(Figure().add_subplot(), [Rectangle((0, 0), (0.02, 0.02))], (-0.05, 0), (0.05, 0),
+    ...                 WORKSPACE_XY, title="Example")
+    >>> len(ax.patches), ax.get_title()
+    (2, 'Example')
+    """
+    import matplotlib.pyplot as plt
+
+    ax = _axes(ax)
+    if bounds is not None:
+        (x0, x1), (y0, y1) = bounds
+        ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--", color="0.5", lw=1))
+    plot_obstacles(ax, obstacles)
+    if start is not None:
+        ax.plot(*np.asarray(start, float)[:2], "ko", mfc="white", ms=8, mew=2, zorder=5)
+        if labels:
+            ax.annotate("start", np.asarray(start, float)[:2], xytext=(6, -12), textcoords="offset points")
+    if goal is not None:
+        ax.plot(*np.asarray(goal, float)[:2], "k*", ms=13, zorder=5)
+        if labels:
+            ax.annotate("goal", np.asarray(goal, float)[:2], xytext=(-30, 8), textcoords="offset points")
+    (xl, yl) = ((-lim, lim), (-lim, lim)) if np.isscalar(lim) else lim
+    ax.set(xlim=xl, ylim=yl, xlabel="x [m]", ylabel="y [m]", title=title)
+    ax.set_aspect("equal")
+    ax.xaxis.set_major_locator(plt.MultipleLocator(ticks))
+    ax.yaxis.set_major_locator(plt.MultipleLocator(ticks))
+    return ax
+
+
+def plot_links(ax, a, b, **kw):
+    """Draw the segments ``a[i]``–``b[i]`` (e.g. a roadmap's edges) as one line collection.
+
+    >>> from matplotlib.figure import Figure
+    >>> ax = plot_links(Figure().add_subplot(), [[0, 0], [1, 0]], [[1, 1], [1, 2]], colors="0.5")
+    >>> len(ax.collections[0].get_segments())
+    2
+    """
+    from matplotlib.collections import LineCollection
+
+    ax = _axes(ax)
+    segs = np.stack([np.asarray(a, float)[:, :2], np.asarray(b, float)[:, :2]], axis=1)
+    ax.add_collection(LineCollection(segs, **kw))
+    return ax
+
+
+def plot_clearance(ax, obstacles: Iterable[Any], clearance: float, lim: float = 0.115, n: int = 461, **kw):
+    """Outline of the obstacles grown by ``clearance``: the level set {signed distance = clearance}.
+
+    >>> from matplotlib.figure import Figure
+    >>> from deltacourse.planning import Circle
+    >>> cs = plot_clearance(Figure().add_subplot(), [Circle((0, 0), 0.02)], 0.01, n=101)
+    >>> [float(v) for v in cs.levels]
+    [0.01]
+    """
+    ax = _axes(ax)
+    u = np.linspace(-lim, lim, n)
+    X, Y = np.meshgrid(u, u)
+    pts = np.column_stack([X.ravel(), Y.ravel()])
+    d = np.min([o.signed_distance(pts) for o in obstacles], axis=0).reshape(X.shape)
+    kw.setdefault("colors", "tab:red")
+    kw.setdefault("linewidths", 1)
+    return ax.contour(X, Y, d, levels=[clearance], **kw)
+
+
 def plot_path_2d(ax, points, endpoints: bool = True, **kw):
     """Draw a planar path (the x-y columns of ``points``), with start and goal marked.
 

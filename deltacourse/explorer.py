@@ -1,0 +1,279 @@
+"""Interactive studies that work in Jupyter *and* in the static HTML book.
+
+A study is a function ``draw(**values)`` that draws with matplotlib and/or prints text, plus one
+control per argument. :func:`explorer` shows it in one of two ways:
+
+* **live** (in Jupyter, the default): ordinary ipywidgets; moving a control calls ``draw`` again.
+* **static** (when the book is built: ``DELTACOURSE_STATIC_WIDGETS=1``, set by ``make book``): every
+  combination of the controls' values is drawn once, at build time, into a pane; the panes sit in
+  nested :class:`ipywidgets.Stack` widgets whose ``selected_index`` is ``jslink``-ed to the controls.
+  The page's widget manager switches the panes in the browser with no kernel, so each position of
+  a control shows what the package computed for that value.
+
+Controls are :func:`slider` (a number from a list of values), :func:`choice` (a drop-down of
+options) and :func:`toggle` (two or more buttons, e.g. off/on). In live mode a slider moves
+continuously between its first and last value in steps of ``live_step`` when one is given.
+
+Examples
+--------
+>>> def draw(a, kind):
+...     print(f"a = {a:g}, kind = {kind}")
+>>> box = explorer(draw, a=slider("a", [1.0, 2.0, 3.0], value=2.0), kind=choice("kind", ["x", "y"]),
+...                static=True)
+>>> [type(w).__name__ for w in box.children[0].children]
+['SelectionSlider', 'Dropdown']
+>>> pane(box, a=3.0, kind="y")
+'<pre class="deltacourse-pane-text">a = 3, kind = y\\n</pre>'
+"""
+
+from __future__ import annotations
+
+import base64
+import contextlib
+import html
+import io
+import itertools
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import ipywidgets as widgets
+import matplotlib.pyplot as plt
+import numpy as np
+
+STATIC_ENV = "DELTACOURSE_STATIC_WIDGETS"
+MAX_PANES = 200
+
+
+@dataclass(frozen=True)
+class Control:
+    """One control of a study: its label, the values it offers and the one it starts at.
+
+    ``kind`` is ``"slider"``, ``"choice"`` or ``"toggle"``; ``labels`` are what the control shows for
+    each value; ``live_step`` (sliders only) lets the live slider move continuously.
+    """
+
+    kind: str
+    description: str
+    values: tuple
+    labels: tuple[str, ...]
+    value: Any
+    live_step: float | None = None
+
+    @property
+    def index(self) -> int:
+        """Position of the starting value in :attr:`values`."""
+        return _index_of(self.values, self.value)
+
+
+def _index_of(values: Sequence, value: Any) -> int:
+    for i, v in enumerate(values):
+        if v == value or (isinstance(v, float) and isinstance(value, (int, float)) and np.isclose(v, value)):
+            return i
+    raise ValueError(f"{value!r} is not one of the control's values {list(values)}")
+
+
+def _label(v: Any, fmt: str | None) -> str:
+    if fmt is not None:
+        return format(v, fmt)
+    return f"{v:g}" if isinstance(v, (float, np.floating)) else str(v)
+
+
+def slider(description: str, values: Sequence[float], value: float | None = None, *,
+           fmt: str | None = None, live_step: float | None = None) -> Control:
+    """A slider over ``values`` (numbers, increasing), starting at ``value`` (default: the middle).
+
+    >>> slider("z [m]", [-0.5, -0.4, -0.3]).value
+    -0.4
+    """
+    vals = tuple(float(v) if isinstance(v, (float, np.floating)) else v for v in values)
+    if len(vals) < 2 or any(b <= a for a, b in zip(vals, vals[1:])):
+        raise ValueError("a slider needs at least two increasing values")
+    start = vals[len(vals) // 2] if value is None else vals[_index_of(vals, value)]
+    return Control("slider", description, vals, tuple(_label(v, fmt) for v in vals), start, live_step)
+
+
+def choice(description: str, options: Sequence[Any], value: Any = None, *,
+           labels: Sequence[str] | None = None) -> Control:
+    """A drop-down of ``options`` (shown as ``labels`` if given), starting at ``value`` (default: first).
+
+    >>> choice("path", ["spiral", "helix"]).value
+    'spiral'
+    """
+    opts = tuple(options)
+    labs = tuple(labels) if labels is not None else tuple(_label(o, None) for o in opts)
+    if len(labs) != len(opts) or not opts:
+        raise ValueError("a choice needs options and as many labels")
+    start = opts[0] if value is None else opts[_index_of(opts, value)]
+    return Control("choice", description, opts, labs, start)
+
+
+def toggle(description: str, options: Sequence[Any] = (False, True), value: Any = None, *,
+           labels: Sequence[str] | None = None) -> Control:
+    """Buttons of which one is pressed, e.g. ``toggle("3-D model")`` for off/on.
+
+    >>> toggle("3-D model").labels
+    ('off', 'on')
+    """
+    opts = tuple(options)
+    if labels is None:
+        labels = ("off", "on") if opts == (False, True) else tuple(_label(o, None) for o in opts)
+    c = choice(description, opts, value, labels=labels)
+    return Control("toggle", c.description, c.values, c.labels, c.value)
+
+
+def is_static() -> bool:
+    """True while the book is built (``DELTACOURSE_STATIC_WIDGETS`` set to anything but 0 or empty)."""
+    return os.environ.get(STATIC_ENV, "") not in ("", "0")
+
+
+def render(draw: Callable[..., Any], values: dict[str, Any], dpi: int = 80) -> str:
+    """Call ``draw(**values)`` and return what it printed and drew as one piece of HTML.
+
+    Printed text becomes a ``<pre>``; every open matplotlib figure becomes an embedded PNG (and is
+    closed); a string that ``draw`` returns is taken as HTML and appended.
+    """
+    out = io.StringIO()
+    before = set(plt.get_fignums())
+    with contextlib.redirect_stdout(out), plt.ioff():
+        returned = draw(**values)
+    parts = []
+    if out.getvalue():
+        parts.append(f'<pre class="deltacourse-pane-text">{html.escape(out.getvalue())}</pre>')
+    for num in plt.get_fignums():
+        if num in before:
+            continue
+        fig = plt.figure(num)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+        plt.close(fig)
+        data = base64.b64encode(buf.getvalue()).decode("ascii")
+        parts.append(f'<img class="deltacourse-pane-figure" alt="figure" src="data:image/png;base64,{data}"/>')
+    if isinstance(returned, str):
+        parts.append(returned)
+    return "".join(parts)
+
+
+def _control_widget(c: Control, static: bool) -> widgets.Widget:
+    style = {"description_width": "initial"}
+    layout = widgets.Layout(width="420px") if c.kind == "slider" else widgets.Layout(width="auto")
+    if c.kind == "slider" and not static and c.live_step is not None:
+        cls = widgets.IntSlider if all(isinstance(v, int) for v in c.values) else widgets.FloatSlider
+        return cls(value=c.value, min=c.values[0], max=c.values[-1], step=c.live_step,
+                   description=c.description, continuous_update=False, style=style, layout=layout)
+    options = list(zip(c.labels, range(len(c.values))))
+    if c.kind == "slider":
+        return widgets.SelectionSlider(options=options, index=c.index, description=c.description,
+                                       continuous_update=True, style=style, layout=layout)
+    if c.kind == "toggle":
+        return widgets.ToggleButtons(options=options, index=c.index, description=c.description, style=style)
+    return widgets.Dropdown(options=options, index=c.index, description=c.description, style=style, layout=layout)
+
+
+def _value(c: Control, w: widgets.Widget) -> Any:
+    if isinstance(w, (widgets.FloatSlider, widgets.IntSlider)):
+        return w.value
+    return c.values[w.index]
+
+
+def _stack(draw, names, controls, ws, fixed, dpi, progress) -> widgets.Widget:
+    """Nested stacks: level k switches on control k; the leaves are the drawn panes."""
+    name = names[0]
+    children = []
+    for v in controls[name].values:
+        values = {**fixed, name: v}
+        if len(names) == 1:
+            children.append(widgets.HTML(render(draw, values, dpi), layout=widgets.Layout(width="100%")))
+            progress()
+        else:
+            children.append(_stack(draw, names[1:], controls, ws, values, dpi, progress))
+    stack = widgets.Stack(children=children, selected_index=controls[name].index)
+    widgets.jslink((ws[name], "index"), (stack, "selected_index"))
+    return stack
+
+
+def explorer(draw: Callable[..., Any], *, static: bool | None = None, dpi: int = 80,
+             precompute: bool = True, note: str = "", **controls: Control) -> widgets.VBox:
+    """Show the study ``draw`` with one control per keyword; live in Jupyter, precomputed in the book.
+
+    Parameters
+    ----------
+    draw : callable
+        ``draw(**values)``: prints and/or draws matplotlib figures (no ``plt.show()`` needed) and may
+        return an HTML string.
+    static : bool, optional
+        Precompute every pane (default: :func:`is_static`, i.e. while the book is built).
+    dpi : int
+        Resolution of the precomputed figures.
+    precompute : bool
+        False for a study too slow or too large to precompute: the static book then shows ``note``
+        (what the study does and that it runs in Jupyter) instead of controls that could not work.
+    note : str
+        HTML shown in the static book when ``precompute`` is False.
+    **controls : Control
+        One per argument of ``draw``, from :func:`slider`, :func:`choice` or :func:`toggle`.
+
+    Returns
+    -------
+    ipywidgets.VBox
+        ``children[0]`` holds the controls, ``children[1]`` the output (an ``Output`` widget when live,
+        nested ``Stack`` widgets when static).
+    """
+    static = is_static() if static is None else static
+    names = list(controls)
+    ws = {n: _control_widget(c, static) for n, c in controls.items()}
+    bar = widgets.HBox(list(ws.values()), layout=widgets.Layout(flex_flow="row wrap"))
+    bar.add_class("deltacourse-controls")
+    if static and not precompute:
+        box = widgets.VBox([widgets.HTML(note or "<em>This study runs live in Jupyter (make lab).</em>")])
+        box.add_class("deltacourse-explorer")
+        box.controls = {}
+        return box
+    if static:
+        total = int(np.prod([len(c.values) for c in controls.values()]))
+        if total > MAX_PANES:
+            raise ValueError(f"{total} panes to precompute (at most {MAX_PANES}): offer fewer values")
+        shown = _stack(draw, names, controls, ws, {}, dpi, lambda: None)
+        box = widgets.VBox([bar, shown])
+        box.add_class("deltacourse-explorer")
+        box.controls = dict(controls)
+        return box
+    out = widgets.Output()
+
+    def update(*_):
+        values = {n: _value(controls[n], ws[n]) for n in names}
+        with out:
+            out.clear_output(wait=True)
+            draw(**values)
+            plt.show()
+
+    for w in ws.values():
+        w.observe(update, names="value")
+    update()
+    box = widgets.VBox([bar, out])
+    box.add_class("deltacourse-explorer")
+    box.controls = dict(controls)
+    return box
+
+
+def pane(box: widgets.VBox, **values: Any) -> str:
+    """The HTML of the static pane that ``box`` (from :func:`explorer`) shows for ``values``."""
+    node = box.children[1]
+    for name, c in box.controls.items():
+        node = node.children[_index_of(c.values, values.get(name, c.value))]
+    return node.value
+
+
+def grid(start: float, stop: float, step: float) -> list[float]:
+    """Values from ``start`` to ``stop`` (both included) in steps of ``step``, rounded to the step.
+
+    >>> grid(-0.1, 0.1, 0.05)
+    [-0.1, -0.05, 0.0, 0.05, 0.1]
+    """
+    n = int(round((stop - start) / step))
+    decimals = max(0, -int(np.floor(np.log10(step))) + 2)
+    return [round(start + k * step, decimals) + 0.0 for k in range(n + 1)]
+
+
+__all__ = ["Control", "slider", "choice", "toggle", "explorer", "render", "pane", "grid", "is_static", "STATIC_ENV"]
