@@ -30,15 +30,11 @@ def test_student_notebook_has_no_solutions(path):
         assert "{solution}" not in src
         assert not cell.get("outputs")
     texts = "\n".join(_source(c) for c in student["cells"])
-    # what the chapter itself shows (outside its solutions) may of course stay
-    shown = "\n".join(
-        editions.strip_solution_directives(_source(c)) for c in lecturer["cells"] if c not in solutions
-    )
     for sol in solutions:
         body = [line for line in _source(sol).splitlines() if line.strip() and "check_" not in line and not line.lstrip().startswith(("#", "print", "from", "import"))]
         leaked = [
             line for line in body
-            if len(line.strip()) > 25 and line in texts and line not in shown and not line.lstrip().startswith("def ")
+            if len(line.strip()) > 25 and line in texts and not line.lstrip().startswith("def ")
         ]
         assert not leaked, f"{path.name}: solution lines survive in the student edition: {leaked[:3]}"
         skeleton = sol.get("metadata", {}).get("deltacourse", {}).get("skeleton")

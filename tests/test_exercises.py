@@ -731,29 +731,59 @@ def test_ik_message_names_the_wrong_leg():
 
 # ====================================================================== the notebooks
 NB_DIR = Path(__file__).parent.parent / "notebooks"
-NOTEBOOKS = [NB_DIR / f"{stem}.ipynb" for stem in (
-    "01_delta_robot", "02_kinematics", "03_dynamics", "04_path_planning", "05_trajectory_optimization",
-    "06_sppto")]
+CHAPTERS = (1, 2, 3, 4, 5, 6)
 CHECK_CALL = re.compile(r"\b(check_\w+)\(")
 EXERCISE = re.compile(r"^`{3,}\{exercise\}", re.M)
 SOLUTION = re.compile(r"^`{3,}\{solution\}\s*(\S+)", re.M)
+CODE_BLOCK = re.compile(r"^```[a-z]*$.*?^```$", re.M | re.S)
 
 
-def _section(path: Path) -> list:
+def _notebooks(chapter: int) -> list[Path]:
+    """The chapter's pages: its overview ``NN_slug`` and its sections ``NN_k_slug``."""
+    return sorted(NB_DIR.glob(f"{chapter:02d}_*.ipynb"))
+
+
+def _exercise_part(path: Path) -> list:
+    """The cells from the page's ``## Exercises`` heading on (none if the page has no exercises)."""
     nb = nbformat.read(path, as_version=4)
     for i, cell in enumerate(nb.cells):
         if cell.cell_type == "markdown" and re.search(r"^## Exercises\s*$", cell.source, re.M):
             return nb.cells[i:]
-    raise AssertionError(f"{path.name} has no '## Exercises' heading")
+    return []
+
+
+def _section(chapter: int) -> list:
+    """The exercise cells of every page of the chapter, in the order of the pages."""
+    cells = [c for path in _notebooks(chapter) for c in _exercise_part(path)]
+    assert cells, f"chapter {chapter} has no page with an '## Exercises' heading"
+    return cells
+
+
+def test_every_chapter_has_pages():
+    for chapter in CHAPTERS:
+        assert _notebooks(chapter), f"no notebook for chapter {chapter}"
+
+
+@pytest.mark.parametrize("path", sorted(NB_DIR.glob("*.ipynb")), ids=lambda p: p.name)
+def test_exercises_come_last_on_their_page(path):
+    """An exercise sits under the page's ``## Exercises`` heading, the last heading of the page."""
+    nb = nbformat.read(path, as_version=4)
+    part = _exercise_part(path)
+    before = nb.cells[: len(nb.cells) - len(part)]
+    assert not any(c.cell_type == "markdown" and EXERCISE.search(c.source) for c in before), path.name
+    for cell in part[1:]:
+        if cell.cell_type == "markdown":
+            text = CODE_BLOCK.sub("", cell.source)  # a comment in a code block is no heading
+            assert not re.search(r"^#{1,2} ", text, re.M), f"{path.name}: a heading after '## Exercises'"
 
 
 def _tags(cell) -> list:
     return list(cell.metadata.get("tags", []))
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_notebook_has_three_exercises_and_three_checked_ones(path):
-    cells = _section(path)
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_notebook_has_three_exercises_and_three_checked_ones(chapter):
+    cells = _section(chapter)
     n_exercises = sum(len(EXERCISE.findall(c.source)) for c in cells if c.cell_type == "markdown")
     assert n_exercises >= 3
     checked = [c for c in cells if c.cell_type == "code" and CHECK_CALL.search(c.source)]
@@ -761,13 +791,12 @@ def test_notebook_has_three_exercises_and_three_checked_ones(path):
     names = {m for c in checked for m in CHECK_CALL.findall(c.source)}
     assert len(names) >= 3
     assert names <= set(ex.__all__), names - set(ex.__all__)
-    chapter = int(path.name[:2])
     assert {c.__name__ for c in ex.CHECKS[chapter]} <= names
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_solution_cells_are_tagged_and_carry_their_skeleton(path):
-    cells = _section(path)
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_solution_cells_are_tagged_and_carry_their_skeleton(chapter):
+    cells = _section(chapter)
     solutions = [c for c in cells if c.cell_type == "code" and "solution" in _tags(c)]
     assert len(solutions) >= 3
     for cell in solutions:
@@ -775,16 +804,16 @@ def test_solution_cells_are_tagged_and_carry_their_skeleton(path):
         assert cell.outputs == [] and cell.execution_count is None
         skeleton = cell.metadata["deltacourse"]["skeleton"]
         assert isinstance(skeleton, str) and skeleton.strip()
-        compile(skeleton, f"{path.name}:{cell.id}", "exec")
+        compile(skeleton, f"chapter {chapter}:{cell.id}", "exec")
         assert set(CHECK_CALL.findall(cell.source)) == set(CHECK_CALL.findall(skeleton))
     for cell in cells:  # only solution cells carry checks
         if cell.cell_type == "code" and CHECK_CALL.search(cell.source):
             assert "solution" in _tags(cell)
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_every_exercise_has_a_solution_in_its_own_cell(path):
-    cells = _section(path)
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_every_exercise_has_a_solution_in_its_own_cell(chapter):
+    cells = _section(chapter)
     labels = [m for c in cells for m in re.findall(r"^:label:\s*(\S+)", c.source, re.M)
               if c.cell_type == "markdown"]
     solved = [m for c in cells for m in SOLUTION.findall(c.source) if c.cell_type == "markdown"]
@@ -795,30 +824,30 @@ def test_every_exercise_has_a_solution_in_its_own_cell(path):
             assert ":class: dropdown" in cell.source
 
 
-def _skeletons(path):
-    return [c.metadata["deltacourse"]["skeleton"] for c in _section(path)
+def _skeletons(chapter):
+    return [c.metadata["deltacourse"]["skeleton"] for c in _section(chapter)
             if c.cell_type == "code" and "solution" in _tags(c)]
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_skeletons_run_and_report_not_yet(path):
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_skeletons_run_and_report_not_yet(chapter):
     ran = 0
-    for skeleton in _skeletons(path):
+    for skeleton in _skeletons(chapter):
         if not CHECK_CALL.search(skeleton):
             continue
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
-            exec(compile(skeleton, path.name, "exec"), {"__name__": "__skeleton__"})  # noqa: S102
+            exec(compile(skeleton, f"chapter {chapter}", "exec"), {"__name__": "__skeleton__"})  # noqa: S102
         text = out.getvalue()
         assert "Not yet:" in text and "NotImplementedError" in text, text
         ran += 1
     assert ran >= 3
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
-def test_student_edition_shows_no_solution_code(path):
+@pytest.mark.parametrize("chapter", CHAPTERS)
+def test_student_edition_shows_no_solution_code(chapter):
     """Strip as the student edition does; nothing of a solution cell's own code may remain."""
-    cells = _section(path)
+    cells = _section(chapter)
     kept, removed = [], []
     for cell in cells:
         if cell.cell_type == "code" and "solution" in _tags(cell):
@@ -837,7 +866,7 @@ def test_student_edition_shows_no_solution_code(path):
             line = line.strip()
             if len(line) < 20 or line.startswith("#") or line in skeleton:
                 continue
-            assert line not in text, f"{path.name}: the student edition shows the solution line {line!r}"
+            assert line not in text, f"chapter {chapter}: the student edition shows the solution line {line!r}"
 
 
 # ====================================================================== chapter 6: the references are the package's

@@ -1,8 +1,10 @@
 """The built book in a real headless Chromium, opened from disk with no network.
 
-Run after ``make book`` (``make browser-test`` does both and installs Debian's chromium if it is
-missing). Every chapter page must load without a single failed or outside request, show typeset
-math and the widgets' static views, and have each meshcat scene present with its animation moving.
+Run after ``make book`` (``make browser-test`` installs Debian's chromium if it is missing). Every
+page must load without a single failed or outside request, show typeset math and the widgets' static
+views, have each meshcat scene present with its animation moving, be no taller than 12 screens at
+1280 × 900, and every control on it (slider, drop-down, toggle, checkbox) must change what its widget
+shows when moved; for one study per chapter, what it shows must equal what the package computes.
 """
 
 from __future__ import annotations
@@ -17,21 +19,14 @@ import pytest
 
 playwright = pytest.importorskip("playwright.sync_api")
 
+import pages as pg  # noqa: E402  (tests/browser/pages.py)
+
 ROOT = Path(__file__).resolve().parents[2]
 HTML = Path(os.environ.get("DELTACOURSE_BOOK_HTML", ROOT / "_build" / "html"))
 PAGES = sorted((HTML / "notebooks").glob("*.html"))
+PROSE_PAGES = sorted((HTML / "book").glob("*.html"))
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--enable-unsafe-swiftshader",
-    "--use-angle=swiftshader",
-]
+ARGS = pg.ARGS
 
 pytestmark = [
     pytest.mark.skipif(not PAGES, reason="the book is not built (make book)"),
@@ -43,7 +38,7 @@ pytestmark = [
 def browser():
     with playwright.sync_playwright() as p, tempfile.TemporaryDirectory() as profile:
         context = p.chromium.launch_persistent_context(
-            profile, executable_path=CHROMIUM, headless=True, args=ARGS, viewport={"width": 1200, "height": 900}
+            profile, executable_path=CHROMIUM, headless=True, args=ARGS, viewport=pg.WINDOW
         )
         yield context
         context.close()
@@ -102,3 +97,33 @@ def test_page_offline(browser, page):
     tab.close()
     assert not outside, f"{page.name} asked the network for: {outside}"
     assert not failed, f"{page.name}: failed requests: {failed}"
+
+
+def _open(browser, page):
+    tab = browser.new_page()
+    tab.route("**/*", lambda route: route.continue_() if route.request.url.startswith(
+        ("file:", "data:", "blob:", "about:")) else route.abort())
+    tab.goto(page.as_uri(), wait_until="load")
+    pg.wait_for_widgets(tab)
+    return tab
+
+
+@pytest.mark.parametrize("page", PAGES + PROSE_PAGES, ids=[p.stem for p in PAGES + PROSE_PAGES])
+def test_page_fits_in_twelve_screens(browser, page):
+    tab = _open(browser, page)
+    height = pg.page_height(tab)
+    tab.close()
+    assert height <= pg.MAX_HEIGHT, (
+        f"{page.name} is {height} px tall, {height / pg.WINDOW['height']:.1f} screens (at most {pg.MAX_SCREENS})")
+
+
+WIDGET_PAGES = [p for p in PAGES if "application/vnd.jupyter.widget-view+json" in p.read_text()]
+
+
+@pytest.mark.parametrize("page", WIDGET_PAGES, ids=[p.stem for p in WIDGET_PAGES])
+def test_every_control_changes_what_it_shows(browser, page):
+    tab = _open(browser, page)
+    moves = pg.move_every_control(tab)
+    tab.close()
+    dead = [f"widget {m.box}: {m.kind} {m.label!r} -> {m.value!r}" for m in moves if not m.changed]
+    assert not dead, f"{page.name}: moving these changes nothing: {dead}"
