@@ -132,10 +132,11 @@ def move_every_control(tab) -> list[Move]:
     return moves
 
 
-def set_control(tab, box_index: int, label: str, value_label: str) -> str:
-    """Set the control called ``label`` in widget box ``box_index`` to the option shown as
-    ``value_label``; return what the box shows then."""
-    box = list(tab.evaluate_handle(BOXES).get_properties().values())[box_index].as_element()
+def set_control(tab, explorer: int, label: str, value_label: str) -> str:
+    """Set the control called ``label`` of the page's explorer number ``explorer`` (counted from 0)
+    to the option shown as ``value_label``; return what the explorer shows then."""
+    box = tab.query_selector_all(".deltacourse-explorer")[explorer]
+    box.scroll_into_view_if_needed()
     for kind, selector in KINDS.items():
         for control in box.query_selector_all(selector):
             if _label(control) != label:
@@ -145,4 +146,4 @@ def set_control(tab, box_index: int, label: str, value_label: str) -> str:
                     return box.evaluate(SHOWN)
                 _move(tab, control, kind)
             raise ValueError(f"{label!r} never shows {value_label!r}")
-    raise ValueError(f"no control {label!r} in widget box {box_index}")
+    raise ValueError(f"no control {label!r} in explorer {explorer}")

@@ -127,3 +127,67 @@ def test_every_control_changes_what_it_shows(browser, page):
     tab.close()
     dead = [f"widget {m.box}: {m.kind} {m.label!r} -> {m.value!r}" for m in moves if not m.changed]
     assert not dead, f"{page.name}: moving these changes nothing: {dead}"
+
+
+# ---------------------------------------------------------------- what a study shows is the package's
+def _robot():
+    import deltacourse as dc
+
+    return dc.DeltaRobot()
+
+
+def _ch1_pose(t1, t2):
+    import numpy as np
+
+    p = _robot().fk(np.deg2rad([t1, t2, 20.0]))
+    return [f"P = ({p[0]:+.4f}, {p[1]:+.4f}, {p[2]:+.4f}) m"]
+
+
+def _ch2_conditioning(x, y, z):
+    robot = _robot()
+    m = robot.singularity_measures(robot.ik([x, y, z]))
+    return [f"cond(J) = {m['cond']:.2f}", f"det A = {m['det_a']:+.4f}", f"det B = {m['det_b']:+.4f}"]
+
+
+def _ch3_payload(payload, a):
+    import numpy as np
+
+    import deltacourse as dc
+
+    rob = dc.DeltaRobot(payload=payload)
+    th = rob.ik([0.0, 0.0, -0.39465])
+    tau = rob.inverse_dynamics(th, np.zeros(3), np.linalg.solve(rob.jacobian(th), np.asarray(a, float)))
+    return ["tau = (" + ", ".join(f"{t:+.2f}" for t in tau) + ") N m"]
+
+
+def _ch5_phase_plane(path, tau_max):
+    from deltacourse import examples
+    from deltacourse import trajectory as tr
+
+    robot = _robot()
+    jp = {"spiral": examples.spiral_path, "helix": examples.path2}[path](robot).joint_path(robot)
+    return [f"phase-plane time {tr.phase_plane(robot, jp, n=100, tau_max=tau_max).total_time:.4f} s"]
+
+
+#: (page, explorer on the page, {control label: option shown}, what the package says it must show)
+AGREES = [
+    ("01_2_model_and_poses", 0, {"θ₁ [deg]": "60", "θ₂ [deg]": "-20"}, lambda: _ch1_pose(60.0, -20.0)),
+    ("02_3_workspace_and_conditioning", 0, {"z [m]": "-0.45", "point (x, y) [m]": "(+0.10, +0.00)"},
+     lambda: _ch2_conditioning(0.10, 0.0, -0.45)),
+    ("03_2_using_the_model", 0, {"payload [kg]": "1.5", "plate acceleration": "10 g along +x"},
+     lambda: _ch3_payload(1.5, (10 * 9.81, 0.0, 0.0))),
+    ("05_2_phase_plane", 0, {"path": "helix", "τ_max [N m]": "22"}, lambda: _ch5_phase_plane("helix", 22.0)),
+]
+
+
+@pytest.mark.parametrize("page, explorer, settings, expected", AGREES, ids=[a[0] for a in AGREES])
+def test_a_study_shows_what_the_package_computes(browser, page, explorer, settings, expected):
+    path = HTML / "notebooks" / f"{page}.html"
+    assert path.exists(), f"{path.name} is not built"
+    tab = _open(browser, path)
+    shown = ""
+    for label, option in settings.items():
+        shown = pg.set_control(tab, explorer, label, option)
+    tab.close()
+    for line in expected():
+        assert line in shown, f"{page}: expected {line!r} for {settings}, the page shows {shown!r}"
