@@ -74,6 +74,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "_build" / "minibook")
     parser.add_argument("--no-build", action="store_true", help="measure the last build only")
     args = parser.parse_args(argv)
+    args.out = args.out.resolve()
     html = args.out / "_build" / "html" if args.no_build else build(args.pages, args.out)
     bad = measure(html, args.pages)
     print("all pages fit and every control works" if not bad else f"{bad} problem(s)")

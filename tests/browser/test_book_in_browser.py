@@ -169,6 +169,15 @@ def _ch5_phase_plane(path, tau_max):
     return [f"phase-plane time {tr.phase_plane(robot, jp, n=100, tau_max=tau_max).total_time:.4f} s"]
 
 
+def _ch6_weights(example, w_len):
+    import deltacourse as dc
+    from deltacourse import examples
+    from deltacourse import sppto as sp
+
+    sol = sp.sppto(dc.DeltaRobot(), *examples.sppto(example), n=10, weight_length=w_len)
+    return [f"length {sol.length:.5f} m, time {sol.total_time:.5f} s, Φ = {sol.cost:.5f}"]
+
+
 #: (page, explorer on the page, {control label: option shown}, what the package says it must show)
 AGREES = [
     ("01_2_model_and_poses", 0, {"θ₁ [deg]": "60", "θ₂ [deg]": "-20"}, lambda: _ch1_pose(60.0, -20.0)),
@@ -177,6 +186,7 @@ AGREES = [
     ("03_2_using_the_model", 0, {"payload [kg]": "1.5", "plate acceleration": "10 g along +x"},
      lambda: _ch3_payload(1.5, (10 * 9.81, 0.0, 0.0))),
     ("05_2_phase_plane", 0, {"path": "helix", "τ_max [N m]": "22"}, lambda: _ch5_phase_plane("helix", 22.0)),
+    ("06_5_weights", 0, {"example": "Example 2 (disc)", "w_len": "2"}, lambda: _ch6_weights(2, 2.0)),
 ]
 
 
