@@ -44,9 +44,12 @@ book-strict: $(STAMP) $(VENDOR)
 	$(STATIC) $(BIN)/jupyter-book build . -W -n --keep-going
 	@$(MAKE) --no-print-directory no-strays
 
+# both cores: unit tests spread over two workers, notebooks two at a time (each one whole in one worker)
+XDIST := -n 2 --dist loadfile
+
 test: $(STAMP)
-	$(PY) -m pytest tests deltacourse tools
-	$(PY) -m pytest --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
+	$(PY) -m pytest $(XDIST) tests deltacourse tools
+	$(PY) -m pytest $(XDIST) --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 	@$(MAKE) --no-print-directory no-strays
 
 unit: $(STAMP)
@@ -68,7 +71,7 @@ book-student: $(STAMP) $(VENDOR)
 	@$(MAKE) --no-print-directory no-strays
 
 nbval: $(STAMP)
-	$(PY) -m pytest --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
+	$(PY) -m pytest $(XDIST) --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
 # fail if a meshcat server or a kernel outlived the run
 no-strays:

@@ -10,7 +10,7 @@ The pieces, with the thesis' equation numbers:
 
 * discrete Lagrangian by the midpoint rule (5.49), (5.60)::
 
-      L_d(q_k, q_{k+1}) = h L((q_k + q_{k+1}) / 2, (q_{k+1} - q_k) / h)
+      ℒ_d(q_k, q_{k+1}) = h ℒ((q_k + q_{k+1}) / 2, (q_{k+1} - q_k) / h)
 
 * discrete forces for a control held constant on ``[t_k, t_{k+1}]`` (5.50), (5.61)::
 
@@ -18,18 +18,18 @@ The pieces, with the thesis' equation numbers:
 
 * forced DEL equations at the interior nodes ``k = 1 .. n-1`` (5.52), (5.65)::
 
-      D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k = 0
+      D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k = 0
 
 * discrete Legendre transforms (5.55), (5.56)::
 
-      p_k     =  D2 L_d(q_{k-1}, q_k) + f^+_{k-1}
-      p_{k-1} = -D1 L_d(q_{k-1}, q_k) - f^-_{k-1}
+      p_k     =  D2 ℒ_d(q_{k-1}, q_k) + f^+_{k-1}
+      p_{k-1} = -D1 ℒ_d(q_{k-1}, q_k) - f^-_{k-1}
 
 * boundary conditions: the discrete momenta at the ends equal the continuous ones,
   ``p = dL/dqdot`` (5.57), (5.58), (5.66), (5.67)::
 
-      D2 L(q_0, qdot_0) + D1 L_d(q_0, q_1) + f^-_0 = 0
-      -D2 L(q_n, qdot_n) + D2 L_d(q_{n-1}, q_n) + f^+_{n-1} = 0
+      D2 ℒ(q_0, qdot_0) + D1 ℒ_d(q_0, q_1) + f^-_0 = 0
+      -D2 ℒ(q_n, qdot_n) + D2 ℒ_d(q_{n-1}, q_n) + f^+_{n-1} = 0
 
   (the plain-text thesis lost the minus sign of the second one).
 
@@ -55,7 +55,7 @@ avoid it with the thesis' own interval controls (0.1896 s at n = 50, 0.1875 s at
 
 Examples
 --------
-The double integrator ``L = m qdot^2 / 2`` moved by ``d = 1`` with ``|u| <= 1`` in minimum time:
+The double integrator ``ℒ = m qdot^2 / 2`` moved by ``d = 1`` with ``|u| <= 1`` in minimum time:
 the optimum is bang-bang, ``T* = 2 sqrt(m d / u_max) = 2`` s, and with an even number of equal
 steps the DMOC solution hits it (here exactly, see the tests):
 
@@ -112,14 +112,14 @@ DEFAULT_IPOPT_OPTIONS: dict = {
 
 # ============================================================================ the discretization
 def discrete_lagrangian(lagrangian: Lagrangian, qk, qk1, h):
-    """Midpoint-rule discrete Lagrangian ``L_d = h L((q_k + q_{k+1})/2, (q_{k+1} - q_k)/h)`` (5.60).
+    """Midpoint-rule discrete Lagrangian ``ℒ_d = h ℒ((q_k + q_{k+1})/2, (q_{k+1} - q_k)/h)`` (5.60).
 
-    It approximates the action ``int L dt`` over one time step ``[t_k, t_k + h]`` (5.49).
+    It approximates the action ``int ℒ dt`` over one time step ``[t_k, t_k + h]`` (5.49).
 
     Parameters
     ----------
     lagrangian : callable ``lagrangian(q, qdot)``
-        The continuous Lagrangian ``L = T - V``.
+        The continuous Lagrangian ``ℒ = T - V``.
     qk, qk1 : numbers, arrays or CasADi expressions
         Configurations at the two ends of the step.
     h : float or CasADi expression
@@ -131,7 +131,7 @@ def discrete_lagrangian(lagrangian: Lagrangian, qk, qk1, h):
 
     Examples
     --------
-    A free particle of mass 2 moving 0.1 in 0.1 s: ``L_d = h m v^2 / 2 = 0.1``.
+    A free particle of mass 2 moving 0.1 in 0.1 s: ``ℒ_d = h m v^2 / 2 = 0.1``.
 
     >>> round(discrete_lagrangian(lambda q, v: 0.5 * 2.0 * v**2, 0.0, 0.1, 0.1), 12)
     0.1
@@ -184,13 +184,13 @@ class DiscreteMechanics:
     dof : int
         Number of generalized coordinates.
     L : casadi.Function
-        ``L(q, qdot)``, the continuous Lagrangian.
+        ``ℒ(q, qdot)``, the continuous Lagrangian.
     D2L : casadi.Function
         ``dL/dqdot (q, qdot)``, the continuous momentum.
     mass : casadi.Function
         ``d^2L/dqdot^2 (q, qdot)``, the mass matrix.
     Ld : casadi.Function
-        ``L_d(q_k, q_{k+1}, h)``, the discrete Lagrangian (5.60).
+        ``ℒ_d(q_k, q_{k+1}, h)``, the discrete Lagrangian (5.60).
     D1Ld, D2Ld : casadi.Function
         Its gradients with respect to ``q_k`` and ``q_{k+1}``.
     D1Ld_jac : casadi.Function
@@ -274,7 +274,7 @@ def discretize(lagrangian: Lagrangian, dof: int) -> DiscreteMechanics:
     Parameters
     ----------
     lagrangian : callable ``lagrangian(q, qdot)``
-        Builds the scalar ``L = T - V`` from two CasADi column vectors of length ``dof`` with
+        Builds the scalar ``ℒ = T - V`` from two CasADi column vectors of length ``dof`` with
         CasADi-compatible operations (``ca.sin``, ``ca.dot``, indexing ``q[0]``, ...).
     dof : int
         Number of generalized coordinates.
@@ -358,7 +358,7 @@ def _result(x):
 def del_residual(system, q_prev, q, q_next, h_prev, h, u_prev, u):
     """Forced discrete Euler-Lagrange equation at an interior node ``k`` (5.52).
 
-    ``D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k``, zero along a discrete
+    ``D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k``, zero along a discrete
     motion. ``h_prev``, ``u_prev`` belong to the interval ``[t_{k-1}, t_k]``, ``h``, ``u`` to
     ``[t_k, t_{k+1}]``.
 
@@ -375,7 +375,7 @@ def del_residual(system, q_prev, q, q_next, h_prev, h, u_prev, u):
 
     Examples
     --------
-    For the double integrator ``L = qdot^2/2`` the equation reads
+    For the double integrator ``ℒ = qdot^2/2`` the equation reads
     ``(q_{k+1} - 2 q_k + q_{k-1}) / h^2 = (u_{k-1} + u_k) / 2``; ``q = t^2/2`` with ``u = 1``
     satisfies it:
 
@@ -391,9 +391,9 @@ def del_residual(system, q_prev, q, q_next, h_prev, h, u_prev, u):
 
 
 def start_residual(system, q0, q1, h0, u0, qdot0=None):
-    """Boundary condition at the start, ``D2 L(q_0, qdot_0) + D1 L_d(q_0, q_1) + f^-_0`` (5.57).
+    """Boundary condition at the start, ``D2 ℒ(q_0, qdot_0) + D1 ℒ_d(q_0, q_1) + f^-_0`` (5.57).
 
-    It says that the discrete momentum ``p_0 = -D1 L_d(q_0, q_1) - f^-_0`` of the left Legendre
+    It says that the discrete momentum ``p_0 = -D1 ℒ_d(q_0, q_1) - f^-_0`` of the left Legendre
     transform (5.56) equals the continuous momentum ``dL/dqdot`` at the prescribed initial
     velocity (zero by default: the motion starts at rest).
 
@@ -411,9 +411,9 @@ def start_residual(system, q0, q1, h0, u0, qdot0=None):
 
 
 def end_residual(system, q_prev, qn, h, u, qdotn=None):
-    """Boundary condition at the end, ``-D2 L(q_n, qdot_n) + D2 L_d(q_{n-1}, q_n) + f^+_{n-1}`` (5.58).
+    """Boundary condition at the end, ``-D2 ℒ(q_n, qdot_n) + D2 ℒ_d(q_{n-1}, q_n) + f^+_{n-1}`` (5.58).
 
-    The discrete momentum ``p_n = D2 L_d(q_{n-1}, q_n) + f^+_{n-1}`` of the right Legendre
+    The discrete momentum ``p_n = D2 ℒ_d(q_{n-1}, q_n) + f^+_{n-1}`` of the right Legendre
     transform (5.55) must equal ``dL/dqdot`` at the final velocity (zero: the motion ends at rest).
 
     Examples
@@ -485,7 +485,7 @@ def del_residuals(system, q, u, h, qdot0=None, qdotn=None) -> np.ndarray:
 def discrete_momenta(system, q, u, h) -> np.ndarray:
     """Momenta at the nodes from the discrete Legendre transforms (5.55), (5.56), shape ``(n+1, dof)``.
 
-    ``p_0 = -D1 L_d(q_0, q_1) - f^-_0`` and ``p_k = D2 L_d(q_{k-1}, q_k) + f^+_{k-1}`` for
+    ``p_0 = -D1 ℒ_d(q_0, q_1) - f^-_0`` and ``p_k = D2 ℒ_d(q_{k-1}, q_k) + f^+_{k-1}`` for
     ``k >= 1``; at an interior node the two transforms agree exactly when the DEL equation holds.
     Node controls (``u`` of shape (n+1, dof)) use the trapezoidal forces ``f^-_k = (h_k/2) u_k``,
     ``f^+_{k-1} = (h_{k-1}/2) u_k``.
@@ -548,10 +548,10 @@ def discrete_inverse_dynamics(system, q, h, qdot0=None, qdotn=None, controls: st
     With the nodes ``q`` and the steps ``h`` fixed, (5.52), (5.57) and (5.58) are linear in the
     controls. For interval controls (the thesis' (5.61)) there are ``n + 1`` equations per
     coordinate for ``n`` unknowns,
-    ``(h_{k-1}/2) u_{k-1} + (h_k/2) u_k = -(D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}))``,
+    ``(h_{k-1}/2) u_{k-1} + (h_k/2) u_k = -(D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}))``,
     solved in the least-squares sense (exactly when the motion is consistent). For node controls
     (trapezoidal forces) each node's equation gives its control directly,
-    ``((h_{k-1} + h_k)/2) u_k = -(D2 L_d + D1 L_d)``.
+    ``((h_{k-1} + h_k)/2) u_k = -(D2 ℒ_d + D1 ℒ_d)``.
 
     Used for warm starts and to compare the discrete torques with the continuous inverse dynamics:
     node controls and the node averages ``(u_{k-1} + u_k)/2`` of interval controls converge with
@@ -600,7 +600,7 @@ def integrate_del(lagrangian, q0, q1, h: float, n: int, forces=None) -> np.ndarr
     """March the forced DEL equations (5.52): a variational integrator.
 
     Given ``q_{k-1}`` and ``q_k``, Newton's method solves
-    ``D2 L_d(q_{k-1}, q_k) + D1 L_d(q_k, q_{k+1}) + (h/2)(u_{k-1} + u_k) = 0`` for ``q_{k+1}``.
+    ``D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + (h/2)(u_{k-1} + u_k) = 0`` for ``q_{k+1}``.
 
     Parameters
     ----------
@@ -620,7 +620,7 @@ def integrate_del(lagrangian, q0, q1, h: float, n: int, forces=None) -> np.ndarr
 
     Examples
     --------
-    A harmonic oscillator ``L = (qdot^2 - q^2)/2`` started on ``cos t``: after 100 steps of 0.01 s
+    A harmonic oscillator ``ℒ = (qdot^2 - q^2)/2`` started on ``cos t``: after 100 steps of 0.01 s
     the error is of order ``h^2``.
 
     >>> h = 0.01
@@ -820,7 +820,7 @@ def solve_rest_to_rest(
     Parameters
     ----------
     lagrangian : callable ``lagrangian(q, qdot)`` -> CasADi scalar
-        ``L = T - V`` written with CasADi-compatible operations; ``q``, ``qdot`` are column vectors.
+        ``ℒ = T - V`` written with CasADi-compatible operations; ``q``, ``qdot`` are column vectors.
     q0, qf : array_like (dof,)
         Start and goal configurations (at rest).
     n : int
@@ -1027,7 +1027,7 @@ def _delta_mechanics(robot) -> DiscreteMechanics:
 
 
 def _path_coefficients(robot, q, dq, ddq):
-    """``tau = m(s) sddot + c(s) sdot^2 + g(s)`` at the nodes, from the inverse dynamics (ch. 5.1)."""
+    """``tau = mu(s) sddot + nu(s) sdot^2 + gamma(s)`` at the nodes, from the inverse dynamics (ch. 5.1)."""
     from .dynamics import inverse_dynamics
 
     z = np.zeros_like(q)
@@ -1038,7 +1038,7 @@ def _path_coefficients(robot, q, dq, ddq):
 
 
 def _sddot_limits(m, c, g, x, tmax):
-    """Bounds ``L(s, x) <= sddot <= U(s, x)`` from ``|tau_i| <= tau_max_i`` at ``x = sdot^2``; NaN-free."""
+    """Bounds ``alpha(s, x) <= sddot <= beta(s, x)`` from ``|tau_i| <= tau_max_i`` at ``x = sdot^2``; NaN-free."""
     lo_t = -tmax - c * x[:, None] - g
     hi_t = tmax - c * x[:, None] - g
     tiny = np.abs(m) < 1e-12
@@ -1056,8 +1056,8 @@ def _sddot_limits(m, c, g, x, tmax):
 def _reachability_guess(robot, q, dq, ddq, s, tmax) -> np.ndarray:
     """Time steps from a quick forward/backward sweep in the phase plane (warm start only).
 
-    ``x = sdot^2`` is limited by the velocity limit curve (bisection where ``L = U``), grown
-    forward with ``x_{k+1} = x_k + 2 ds U`` from rest and backward with ``x_k = x_{k+1} - 2 ds L``
+    ``x = sdot^2`` is limited by the velocity limit curve (bisection where ``alpha = beta``), grown
+    forward with ``x_{k+1} = x_k + 2 ds beta`` from rest and backward with ``x_k = x_{k+1} - 2 ds alpha``
     to rest; then ``h_k = 2 ds / (sdot_k + sdot_{k+1})`` (constant path acceleration per interval).
     """
     m, c, g = _path_coefficients(robot, q, dq, ddq)
@@ -1151,7 +1151,7 @@ def solve_path(
     a quick phase-plane reachability sweep on the nodes, ``u`` from
     :func:`discrete_inverse_dynamics`; IPOPT starts with a small barrier parameter so that it stays
     near the warm start (from the default it can land in a slow local optimum with alternating
-    torques). Because the nodes are fixed, the gradients of ``L_d`` are exact Laurent polynomials
+    torques). Because the nodes are fixed, the gradients of ``ℒ_d`` are exact Laurent polynomials
     ``a/h + b + c h`` in the step; their coefficients are computed once and the NLP is built from
     them (n = 50: about 0.03 s to build, 0.01 s to solve), checked against the full expressions.
 
@@ -1200,10 +1200,10 @@ def solve_path(
 
 
 def _step_coefficients(sys: DiscreteMechanics, q: np.ndarray, hg: np.ndarray):
-    """``D1 L_d(q_k, q_{k+1}, h) = a/h + b + c h`` (and the same for ``D2 L_d``) on fixed nodes.
+    """``D1 ℒ_d(q_k, q_{k+1}, h) = a/h + b + c h`` (and the same for ``D2 ℒ_d``) on fixed nodes.
 
-    For a Lagrangian quadratic in the velocities, ``L = T2 + T1 - V``, the midpoint discrete
-    Lagrangian is ``L_d = T2(qbar, dq)/h + T1(qbar, dq) - h V(qbar)``, so with the nodes fixed its
+    For a Lagrangian quadratic in the velocities, ``ℒ = T2 + T1 - V``, the midpoint discrete
+    Lagrangian is ``ℒ_d = T2(qbar, dq)/h + T1(qbar, dq) - h V(qbar)``, so with the nodes fixed its
     gradients are exactly Laurent polynomials in the step. Fitting them at three steps and checking
     at two more replaces the large symbolic expressions of the DEL equations by three numbers per
     coordinate and interval (the NLP builds in milliseconds). Returns ``None`` when the check fails.
@@ -1240,8 +1240,8 @@ def _residual_matrix_fixed(sys: DiscreteMechanics, q: np.ndarray, coef, U, H):
     n = H.shape[1]
     dof = q.shape[1]
     Hd = ca.repmat(H, dof, 1)
-    d1 = ca.DM(a1) / Hd + ca.DM(b1) + ca.DM(c1) * Hd  # D1 L_d(q_k, q_{k+1}, h_k), dof x n
-    d2 = ca.DM(a2) / Hd + ca.DM(b2) + ca.DM(c2) * Hd  # D2 L_d(q_k, q_{k+1}, h_k)
+    d1 = ca.DM(a1) / Hd + ca.DM(b1) + ca.DM(c1) * Hd  # D1 ℒ_d(q_k, q_{k+1}, h_k), dof x n
+    d2 = ca.DM(a2) / Hd + ca.DM(b2) + ca.DM(c2) * Hd  # D2 ℒ_d(q_k, q_{k+1}, h_k)
     if U.shape[1] == n + 1:  # node controls, trapezoidal forces
         f_minus, f_plus = Hd / 2 * U[:, :n], Hd / 2 * U[:, 1:]
     else:

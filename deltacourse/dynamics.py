@@ -1,9 +1,9 @@
 """Dynamics of the Delta robot (thesis App. A.1): Codourey's virtual-work model and the Lagrangian.
 
 Hypotheses (Codourey): the forearms' rotational inertia is neglected, there is no friction and no
-elasticity, and each forearm rod's mass is split, a share ``r = 2/3`` at the elbow and ``1 - r`` at
-the plate. With the lumped quantities of :class:`~deltacourse.robot.DeltaRobot` (``ib``, ``m_nt``,
-``m_arm``, ``r_gb``) the principle of virtual work gives
+elasticity, and each forearm rod's mass is split, a share ``rho = 2/3`` at the elbow and ``1 - rho`` at
+the plate (the robot's field ``r``). With the lumped quantities of :class:`~deltacourse.robot.DeltaRobot`
+(``ib``, ``m_nt``, ``m_arm``, ``r_gb``) the principle of virtual work gives
 
     tau + J^T F_g + Gamma_Gb = I_b thetaddot + J^T m_nt Pddot,   Pddot = J thetaddot + Jdot thetadot
 
@@ -11,7 +11,7 @@ hence ``tau = M(theta) thetaddot + C(theta, thetadot) thetadot + G(theta)`` with
 ``M = I_b 1 + m_nt J^T J``, ``C = m_nt J^T Jdot`` and ``G = -J^T F_g - Gamma_Gb``.
 
 The energies of the same lumped masses are ``T = m_nt |Pdot|^2 / 2 + I_b |thetadot|^2 / 2`` and
-``V = m_nt g P_z - m_arm g r_Gb sum_i sin(theta_i)``; the Euler-Lagrange equations of ``L = T - V``
+``V = m_nt g P_z - m_arm g r_Gb sum_i sin(theta_i)``; the Euler-Lagrange equations of ``ℒ = T - V``
 reproduce the virtual-work model exactly, which :func:`inverse_dynamics_lagrangian` lets one check.
 
 Every function accepts one state (arrays of shape (3,)) or a batch (shape (n, 3)).
@@ -204,7 +204,7 @@ def energies(robot: DeltaRobot, theta, dtheta) -> tuple:
 
 
 def lagrangian_symbolic(robot: DeltaRobot, q, qdot):
-    """The Lagrangian ``L = T - V`` as a CasADi expression of joint angles and velocities.
+    """The Lagrangian ``ℒ = T - V`` as a CasADi expression of joint angles and velocities.
 
     The plate position is the symbolic forward kinematics, its velocity ``Pdot = (dP/dtheta) thetadot``
     by automatic differentiation, so no Jacobian formula enters: it is an independent route to the
@@ -237,7 +237,7 @@ def _euler_lagrange_function(robot: DeltaRobot):
 def inverse_dynamics_lagrangian(robot: DeltaRobot, theta, dtheta, ddtheta) -> np.ndarray:
     """Torques from the Euler-Lagrange equations ``d/dt dL/dthetadot - dL/dtheta = tau`` (A.14).
 
-    The derivatives of ``L = T - V`` are taken by CasADi's automatic differentiation of the symbolic
+    The derivatives of ``ℒ = T - V`` are taken by CasADi's automatic differentiation of the symbolic
     forward kinematics. The result equals :func:`inverse_dynamics` to rounding error.
 
     Examples

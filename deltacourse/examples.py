@@ -74,7 +74,7 @@ def sppto(k: int) -> tuple:
 
     Start (-0.08, -0.08, -0.34042) and goal (0.08, 0.08, -0.34042) in m, at the height where all arms
     are horizontal. Example 1: the square obstacle of :func:`planning` Example 1; Example 2: a circle
-    of radius 0.03 m about the origin. The thesis uses N = 10 intervals for both.
+    of radius 0.03 m about the origin. The thesis uses n = 10 intervals for both.
 
     Returns
     -------
@@ -107,8 +107,8 @@ def spiral_path(robot=None) -> CartesianPath:
     arc length about 0.8 m (Fig. 5.11's axis). The course takes an Archimedean spiral that winds in
     from radius 0.1 m to the centre in 2.5 turns while descending linearly::
 
-        phi in [0, 5 pi],  r = 0.1 (1 - phi / (5 pi)) m,  z = -0.295 - 0.03 phi / (5 pi) m,
-        P = (r cos phi, r sin phi, z)
+        u in [0, 5 pi],  r = 0.1 (1 - u / (5 pi)) m,  z = -0.295 - 0.03 u / (5 pi) m,
+        P = (r cos u, r sin u, z)
 
     It starts at (0.1, 0, -0.295) and ends at the centre (0, 0, -0.325); its arc length is
     0.7989 m. Near the centre the radius of curvature drops to about 3 mm, which makes the last
@@ -156,8 +156,8 @@ def path2(robot=None) -> CartesianPath:
     allows in y and z (0.22 m each), so the course does not copy its extent: it winds a path of the
     same length into the workspace as a descending helix about the z-axis::
 
-        phi in [0, 2 pi n],  n = sqrt(0.6² - 0.2²) / (2 pi 0.075) = 1.2 turns,
-        P = (0.075 cos phi, 0.075 sin phi, -0.29 - 0.2 phi / (2 pi n))
+        u in [0, 2 pi w],  w = sqrt(0.6² - 0.2²) / (2 pi 0.075) = 1.2 turns,
+        P = (0.075 cos u, 0.075 sin u, -0.29 - 0.2 u / (2 pi w))
 
     i.e. radius 0.075 m, from (0.075, 0, -0.29) down to z = -0.49 m; arc length 0.600 m.
 

@@ -1527,7 +1527,7 @@ def _sppto_counts_reference(n: int, n_obstacles: int) -> tuple[int, int, int]:
     """(unknowns, equality constraints, separating-line inequalities) of the NLP of :func:`deltacourse.sppto.sppto`.
 
     With one time step per interval, one separating line per segment and rectangle (``avoid="segments"``):
-    unknowns ``P_1 .. P_{n-1}``, ``u_k``, ``h_k``, ``(phi_kj, b_kj)``; equalities: the DEL equations at
+    unknowns ``P_1 .. P_{n-1}``, ``u_k``, ``h_k``, ``(psi_kj, d_kj)``; equalities: the DEL equations at
     the interior nodes and the rest conditions at both ends; per line two inequalities for the segment's
     end nodes and four for the rectangle's corners.
     """
@@ -1623,7 +1623,7 @@ def check_unknown_count(unknown_count, *, seed: int = 0, raise_on_failure: bool 
 
 
 def _support(obstacle, a: np.ndarray) -> float:
-    """``max a . x`` over the obstacle (a rectangle's corners, or a disc)."""
+    """``max a . x`` over the obstacle (a rectangle's corners, or a disc); ``a`` is the normal ``n_kj``."""
     from .planning import Circle
 
     if isinstance(obstacle, Circle):
@@ -1632,7 +1632,7 @@ def _support(obstacle, a: np.ndarray) -> float:
 
 
 def _line_margins(a, b, segment, obstacle, clearance) -> tuple[float, float]:
-    """(min a . P - b - c over the segment's ends, b - max a . x over the obstacle); separated iff both >= 0."""
+    """(min a . P - b - delta over the segment's ends, b - max a . x over the obstacle); separated iff both >= 0."""
     a = np.asarray(a, dtype=float)
     near = float(np.min(np.asarray(segment, dtype=float) @ a)) - b - clearance
     return near, b - _support(obstacle, a)
@@ -1689,12 +1689,13 @@ def _separating_cases(seed: int) -> list[_Case]:
 def check_separating_line(separates, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``separates(a, b, segment, obstacle, clearance) -> bool``: the line constraints of SPPTO (6.13)-(6.14).
 
-    ``a`` is a unit vector (2,), ``b`` an offset in m, ``segment`` a (2, 2) array of the end points
-    ``P, Q`` (rows), ``obstacle`` a :class:`~deltacourse.planning.Rectangle` or a
-    :class:`~deltacourse.planning.Circle`, ``clearance`` ``c >= 0`` in m. True if the line
-    ``a . x = b`` satisfies the constraints of :func:`deltacourse.sppto.sppto`: both end points at least
-    ``c`` on the side ``a`` points to, ``a . P - b >= c`` and ``a . Q - b >= c``, and the obstacle on the
-    other side, ``a . v - b <= 0`` for every corner ``v`` or ``a . centre - b <= -r`` for a disc.
+    ``a`` is the unit normal ``n_kj`` (2,) and ``b`` the offset ``d_kj`` in m of the separating line
+    ``n_kj . x = d_kj``, ``segment`` a (2, 2) array of the end points ``P, Q`` (rows), ``obstacle`` a
+    :class:`~deltacourse.planning.Rectangle` or a :class:`~deltacourse.planning.Circle`, ``clearance``
+    ``delta >= 0`` in m. True if the line ``a . x = b`` satisfies the constraints of
+    :func:`deltacourse.sppto.sppto`: both end points at least ``delta`` on the side ``a`` points to,
+    ``a . P - b >= delta`` and ``a . Q - b >= delta``, and the obstacle on the other side,
+    ``a . v - b <= 0`` for every corner ``v`` or ``a . centre - b <= -r`` for a disc.
     Touching (equality) is allowed. Hidden cases: 12 tricky lines with exact ties and 200 random lines
     near 8 random rectangles and discs; the answers must agree exactly.
 

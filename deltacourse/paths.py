@@ -329,12 +329,12 @@ def _arc_length_path(pos, d1, d2, t_knots: np.ndarray, waypoints, name: str) -> 
 class JointPath:
     """A Cartesian path seen in joint space: ``q = f(s)`` (5.1) and its derivatives in ``s``.
 
-    With the Jacobian ``J`` (``Pdot = J qdot``) and ``c(s) = P(s)``:
+    With the Jacobian ``J`` (``Pdot = J qdot``) and the plate's path ``P(s)``:
 
-    * ``f(s) = ik(c(s))``;
-    * ``f'(s) = J^{-1} c'(s)``, from ``c' = J f'`` (5.2);
-    * ``f''(s) = J^{-1} (c''(s) - Jdot f')``, from differentiating once more along the path:
-      ``c'' = J f'' + (dJ/ds) f'``; ``(dJ/ds) f'`` is the robot's velocity-product term
+    * ``f(s) = ik(P(s))``;
+    * ``f'(s) = J^{-1} P'(s)``, from ``P' = J f'`` (5.2);
+    * ``f''(s) = J^{-1} (P''(s) - Jdot f')``, from differentiating once more along the path:
+      ``P'' = J f'' + (dJ/ds) f'``; ``(dJ/ds) f'`` is the robot's velocity-product term
       ``Jdot thetadot`` evaluated with ``thetadot = f'``.
 
     Then ``qdot = f' sdot`` (5.2) and ``qddot = f'' sdot² + f' sddot`` (5.3).

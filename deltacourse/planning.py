@@ -3,9 +3,9 @@
 The Delta robot's plate moves at a fixed height, so planning happens in 2-D:
 find a collision-free polyline from ``start`` to ``goal`` in the workspace box
 ``bounds = ((xmin, xmax), (ymin, ymax))`` around obstacles that are rectangles,
-circles or convex polygons. A *safety clearance* ``c >= 0`` inflates every
-obstacle by ``c`` (a rectangle becomes a rounded rectangle); bounds are not
-inflated.
+circles or convex polygons. A *safety clearance* ``delta >= 0`` (the argument
+``clearance``) inflates every obstacle by ``delta`` (a rectangle becomes a
+rounded rectangle); bounds are not inflated.
 
 Three planners share one result type, :class:`PlanResult`:
 
@@ -53,6 +53,7 @@ __all__ = [
     "Roadmap",
     "path_length",
     "penetration_depth",
+    "winding_numbers",
     "is_collision_free",
     "segments_collision_free",
     "smooth_path",
@@ -404,6 +405,45 @@ def penetration_depth(points: ArrayLike, obstacle: Obstacle, per_segment: int = 
     w = np.linspace(0.0, 1.0, per_segment + 1)[:, None]
     dense = np.concatenate([a + w * (b - a) for a, b in zip(p[:-1], p[1:])])
     return float(max(0.0, -np.min(obstacle.signed_distance(dense))))
+
+
+def winding_numbers(path: ArrayLike, reference: ArrayLike, obstacles: Iterable[Obstacle]) -> tuple[int, ...]:
+    """On which side of each obstacle ``path`` passes, compared with ``reference`` (same start and goal).
+
+    The loop "``path`` forward, ``reference`` backward" is closed; its winding number about a point
+    inside each obstacle (a circle's centre, the mean of a polygon's corners) is 0 if the two paths
+    pass that obstacle on the same side and +-1 (or more) if they pass it on different sides. All
+    zeros: the two paths are homotopic among the obstacles, e.g. a planner's run lies in the same
+    class as the exact optimum; anything else marks another class (a local minimum, or a tie).
+
+    Parameters
+    ----------
+    path, reference : (m, 2) array_like
+        Polylines with the same end points (m); neither may pass through an obstacle's inner point.
+    obstacles : iterable of Rectangle, Circle, Polygon
+
+    Returns
+    -------
+    tuple of int
+        One winding number per obstacle.
+
+    Examples
+    --------
+    >>> sq = Rectangle((0.0, 0.0), (0.02, 0.02))
+    >>> above = [(-0.08, -0.08), (0.0, 0.02), (0.08, 0.08)]     # passes the square on its upper left
+    >>> below = [(-0.08, -0.08), (0.02, 0.0), (0.08, 0.08)]     # and on its lower right
+    >>> winding_numbers(above, below, [sq]), winding_numbers(above, above, [sq])   # loop clockwise: -1
+    ((-1,), (0,))
+    """
+    p, r = _as_points(path, "path"), _as_points(reference, "reference")
+    loop = np.vstack([p, r[::-1], p[:1]])
+    out = []
+    for o in _as_obstacles(obstacles):
+        inner = np.asarray(o.center, float) if isinstance(o, Circle) else o.corners.mean(axis=0)
+        d = loop - inner
+        turn = np.angle(np.exp(1j * np.diff(np.arctan2(d[:, 1], d[:, 0])))).sum()
+        out.append(int(np.round(turn / (2 * np.pi))))
+    return tuple(out)
 
 
 def segments_collision_free(a: ArrayLike, b: ArrayLike, obstacles: Iterable[Obstacle],
@@ -765,11 +805,11 @@ def build_roadmap(obstacles: Iterable[Obstacle], bounds, n_nodes: int = 200, k: 
     bounds : ((xmin, xmax), (ymin, ymax))
         Sampling box (m).
     n_nodes : int
-        Number of nodes W.
+        Number ``n_nodes`` of sampled configurations (nodes).
     k : int
-        Neighbours examined per node.
+        Neighbours ``k`` examined per node.
     clearance : float
-        Safety margin (m) for nodes and links.
+        Safety margin ``delta`` (m) for nodes and links.
     seed : int or None
         Seed of ``numpy.random.default_rng``.
 
@@ -875,8 +915,9 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, obstacles: Iterable[Obstacl
     lies in a finite graph:
 
     * clearance 0: polygon corners are point nodes (visibility graph);
-    * clearance c > 0: a polygon inflated by c is a rounded polygon, the convex
-      hull of discs of radius c at its corners; circles grow to ``r + c``;
+    * clearance delta > 0: a polygon inflated by delta is a rounded polygon, the
+      convex hull of discs of radius delta at its corners; circles grow to
+      ``r + delta``;
     * for every disc, the tangent points of the lines from start, goal and the
       corners, and of the four common tangents with every other disc, are nodes;
       free tangent segments and arcs between neighbouring nodes on a disc are
@@ -1072,7 +1113,7 @@ def shortest_path(start: ArrayLike, goal: ArrayLike, obstacles: Iterable[Obstacl
 # genetic algorithm (App. A.2.2)
 # ----------------------------------------------------------------------------
 def _full_paths(via: np.ndarray, s: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """(N, n, 2) via points -> (N, n + 2, 2) paths start, via..., goal."""
+    """(n_pop, n_via, 2) via points -> (n_pop, n_via + 2, 2) paths start, via..., goal."""
     n_ind = len(via)
     return np.concatenate([np.broadcast_to(s, (n_ind, 1, 2)), via, np.broadcast_to(g, (n_ind, 1, 2))], axis=1)
 
@@ -1226,9 +1267,9 @@ def ga(start: ArrayLike, goal: ArrayLike, obstacles: Iterable[Obstacle], bounds,
     obstacles, bounds, clearance
         The scene, as in :func:`shortest_path`.
     generations : int
-        Number of iterations n.
+        Number of generations ``n_gen`` (the thesis' "iterations").
     population : int
-        Size of the population.
+        Size ``n_pop`` of the population.
     elitism : float
         Rate of elitism: fraction of the population copied unchanged.
     mutation : float

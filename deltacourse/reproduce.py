@@ -6,7 +6,7 @@ result and writes it as Markdown and CSV. The tables:
 * **3.1** -- the D4-500's parameters (thesis vs :class:`~deltacourse.robot.DeltaRobot`), the home height;
 * **4.1-4.6** -- path planning, Examples 1 and 2: the GA parameters, five seeded runs (seeds 0-4) of the
   GA and of the PRM, their best / mean / standard deviation (ddof = 0, as printed), the exact optimum;
-* **5.1, 5.2** -- time-optimal motion along the spiral (N = 50) and the helix (N = 80): DP in joint space
+* **5.1, 5.2** -- time-optimal motion along the spiral (n = 50) and the helix (n = 80): DP in joint space
   with each reference joint, the joint selection criterion, DP with the path parameter, the phase-plane
   method, DMOC;
 * **6.1-6.4** -- simultaneous path planning and trajectory optimization (SPPTO) against the two-step
@@ -18,7 +18,7 @@ from the model of Table 3.1 *as printed*; its times are about half (ch. 5) and a
 thesis' -- the chapters show why, and nothing here is tuned to hit the thesis' numbers.
 
 ``quick=True`` is the small version for CI: every table, the same grids, but one initial set for SPPTO
-(set 2, the thesis' best) instead of all five, no certification of the SPPTO time and no N = 1000
+(set 2, the thesis' best) instead of all five, no certification of the SPPTO time and no n = 1000
 reference runs.
 
 Examples
@@ -90,7 +90,7 @@ GA_PARAMETERS: dict[int, dict] = {
 SEEDS: tuple[int, ...] = (0, 1, 2, 3, 4)
 
 _PRM_OPTIONS = dict(n_nodes=200, k=10)  # the thesis does not state its n and k
-_N_PATH = {1: 50, 2: 80}  # N of Tables 5.1 and 5.2 (DP grids N x N)
+_N_PATH = {1: 50, 2: 80}  # n of Tables 5.1 and 5.2 (DP grids n x n)
 _FILLET = 0.005  # m, corner radius of the two-step paths
 _TIME_NOTE_5 = "times ≈ ½ of the thesis': Table 3.1 as printed; see ch. 5"
 _TIME_NOTE_6 = "times ≈ ⅓ of the thesis': Table 3.1 as printed; see ch. 5, 6"
@@ -453,17 +453,17 @@ def _table_5_example(k: int, quick: bool, robot: DeltaRobot) -> list[Row]:
 
 
 def tables_5(quick: bool = False, robot: DeltaRobot | None = None) -> list[Row]:
-    """Tables 5.1 and 5.2: every method of ch. 5 on the spiral (N = 50) and the helix (N = 80).
+    """Tables 5.1 and 5.2: every method of ch. 5 on the spiral (n = 50) and the helix (n = 80).
 
     DP in joint space with each reference joint (and the criterion's pick), the criterion's sums Σ|Δq|
-    (rad), DP with the path parameter (N × N grid), the phase-plane method and DMOC, all on the thesis'
+    (rad), DP with the path parameter (n × n grid), the phase-plane method and DMOC, all on the thesis'
     discretization, and the mean and population standard deviation of the four methods as the thesis
     takes them.
 
     Parameters
     ----------
     quick : bool
-        Leave out the phase-plane reference at N = 1000 (the thesis' grids are kept: they are cheap).
+        Leave out the phase-plane reference at n = 1000 (the thesis' grids are kept: they are cheap).
     robot : DeltaRobot, optional
         Default: the D4-500.
 
@@ -566,7 +566,7 @@ def tables_6(quick: bool = False, robot: DeltaRobot | None = None) -> list[Row]:
 
     For each example: the exact shortest path ("optimum"), the conventional method (GA + fillet +
     phase-plane; the thesis used GA + DP) and the exact-shortest-path variant of it, and the DMOC solution
-    with N = 10 from the thesis' initial sets, with length, time and the cost J = length + time (6.19).
+    with n = 10 from the thesis' initial sets, with length, time and the cost Phi = length + time (6.19).
 
     Parameters
     ----------
@@ -603,7 +603,7 @@ def reproduce(quick: bool = False, progress: bool = True, robot: DeltaRobot | No
     Parameters
     ----------
     quick : bool
-        The small version (CI): SPPTO from one initial set, no certification, no N = 1000 references.
+        The small version (CI): SPPTO from one initial set, no certification, no n = 1000 references.
         A few seconds; the full version takes a little longer.
     progress : bool
         Show a tqdm progress bar over the steps (on stderr).

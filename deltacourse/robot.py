@@ -11,9 +11,9 @@ Conventions (the course's, stated once on the notation page and used everywhere)
 Geometry of leg ``i`` with the unit vector ``e_i = (cos phi_i, sin phi_i, 0)``:
 
 * motor axis point ``F_i = R_A e_i``
-* elbow ``J_i = (R_A + L_A cos theta_i) e_i + (0, 0, -L_A sin theta_i)``
+* elbow ``E_i = (R_A + L_A cos theta_i) e_i + (0, 0, -L_A sin theta_i)``
 * plate joint ``P_i = P + R_B e_i``
-* closure ``|J_i - P_i|^2 = L_B^2`` (three equations, one per leg).
+* closure ``|E_i - P_i|^2 = L_B^2`` (three equations, one per leg).
 
 Every function accepts one configuration of shape ``(3,)`` or a batch of shape ``(n, 3)``.
 
@@ -107,7 +107,8 @@ class DeltaRobot:
     g : float
         Gravity in m/s^2. The course uses 9.81; the thesis rounds to 9.8.
     r : float
-        Share of a forearm rod's mass lumped at the elbow (Codourey's hypothesis, App. A.1).
+        The share ``rho`` (2/3 by default) of a forearm rod's mass lumped at the elbow; the rest,
+        ``1 - rho``, moves with the plate (Codourey's hypothesis, App. A.1).
     workspace : tuple
         The box of Table 3.1, ``((xmin, xmax), (ymin, ymax), (zmin, zmax))`` in m.
 
@@ -154,17 +155,17 @@ class DeltaRobot:
     # ------------------------------------------------------------------ lumped masses (App. A.1)
     @property
     def ib(self) -> float:
-        """Arm inertia about the motor axis ``I_b = I_m + L_A^2 (m_a/3 + m_elbow + 2 r m_b)`` (A.3)."""
+        """Arm inertia about the motor axis ``I_b = I_m + L_A^2 (m_a/3 + m_elbow + 2 rho m_b)`` (A.3)."""
         return self.im + self.la**2 * (self.ma / 3 + self.m_elbow + 2 * self.r * self.mb)
 
     @property
     def m_nt(self) -> float:
-        """Mass moving with the plate ``m_nt = m_c + m_payload + 6 (1 - r) m_b`` (A.4)."""
+        """Mass moving with the plate ``m_nt = m_c + m_payload + 6 (1 - rho) m_b`` (A.4)."""
         return self.mc + self.payload + 6 * (1 - self.r) * self.mb
 
     @property
     def m_arm(self) -> float:
-        """Mass of one arm with its elbow and lumped forearm share, ``m_a + m_elbow + 2 r m_b``."""
+        """Mass of one arm with its elbow and lumped forearm share, ``m_a + m_elbow + 2 rho m_b``."""
         return self.ma + self.m_elbow + 2 * self.r * self.mb
 
     @property
@@ -183,7 +184,7 @@ class DeltaRobot:
 
     # ------------------------------------------------------------------ geometry of the legs
     def elbows(self, theta) -> np.ndarray:
-        """Elbow points ``J_i`` for joint angles ``theta``; shape ``(3, 3)`` or ``(n, 3, 3)``, row i = leg i.
+        """Elbow points ``E_i`` for joint angles ``theta``; shape ``(3, 3)`` or ``(n, 3, 3)``, row i = leg i.
 
         >>> DeltaRobot().elbows([0, 0, 0])[0].round(6).tolist()
         [0.25, 0.0, -0.0]
@@ -294,7 +295,7 @@ class DeltaRobot:
         """Forward kinematics: motor angles -> plate position (intersection of three spheres, 3.3).
 
         Each leg confines the plate centre to a sphere of radius ``L_B`` about
-        ``C_i = J_i - R_B e_i``; of the two intersections of the three spheres the lower one is
+        ``C_i = E_i - R_B e_i``; of the two intersections of the three spheres the lower one is
         the assembly mode of a Delta robot.
 
         Parameters
@@ -338,8 +339,8 @@ class DeltaRobot:
     def constraint_matrices(self, theta) -> tuple[np.ndarray, np.ndarray]:
         """Codourey's ``A`` and ``B`` with ``A Pdot = B thetadot`` (3.4).
 
-        Row ``i`` of ``A`` is ``s_i^T = (P_i - J_i)^T``; ``B = diag(s_i^T b_i)`` with
-        ``b_i = dJ_i/dtheta_i``. ``det A = 0`` is a parallel singularity, ``B_ii = 0`` a serial one.
+        Row ``i`` of ``A`` is ``s_i^T = (P_i - E_i)^T``; ``B = diag(s_i^T b_i)`` with
+        ``b_i = dE_i/dtheta_i``. ``det A = 0`` is a parallel singularity, ``B_ii = 0`` a serial one.
 
         Returns
         -------
@@ -356,13 +357,13 @@ class DeltaRobot:
         return (a[0], b[0]) if single else (a, b)
 
     def _db(self, th: np.ndarray) -> np.ndarray:
-        """``b_i = dJ_i/dtheta_i`` for a batch, shape (n, 3, 3)."""
+        """``b_i = dE_i/dtheta_i`` for a batch, shape (n, 3, 3)."""
         out = (-self.la * np.sin(th))[:, :, None] * _E[None]
         out[:, :, 2] = -self.la * np.cos(th)
         return out
 
     def _ddb(self, th: np.ndarray) -> np.ndarray:
-        """``d^2 J_i / dtheta_i^2`` for a batch, shape (n, 3, 3)."""
+        """``d^2 E_i / dtheta_i^2`` for a batch, shape (n, 3, 3)."""
         out = (-self.la * np.cos(th))[:, :, None] * _E[None]
         out[:, :, 2] = self.la * np.sin(th)
         return out
@@ -398,7 +399,7 @@ class DeltaRobot:
         (the full time derivative of ``J``). Shapes carry a leading batch axis when the input
         does. The formulas follow from differentiating ``A Pdot = B thetadot`` once more:
         ``(Jdot thetadot)_i`` solves ``A x = w`` with
-        ``w_i = -|sdot_i|^2 + thetadot_i^2 s_i . d^2J_i/dtheta_i^2``.
+        ``w_i = -|sdot_i|^2 + thetadot_i^2 s_i . d^2E_i/dtheta_i^2``.
         """
         th, single = _as_batch(theta, "theta")
         dth, _ = _as_batch(dtheta, "dtheta")

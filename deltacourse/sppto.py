@@ -10,12 +10,12 @@ The discrete problem solved here (``n`` intervals, nodes ``P_0 = start .. P_n = 
 -----------------------------------------------------------------------------------------------
 * **Lagrangian in Cartesian coordinates.** With ``theta = ik(P)`` and ``J^{-1} = d theta / d P``::
 
-      L(P, Pdot) = m_nt |Pdot|^2 / 2 + I_b |J^{-1}(P) Pdot|^2 / 2 - V(P),
+      ℒ(P, Pdot) = m_nt |Pdot|^2 / 2 + I_b |J^{-1}(P) Pdot|^2 / 2 - V(P),
       V(P) = m_nt g P_z - m_arm g r_Gb sum_i sin(theta_i(P)),
 
   the lumped-mass energies of :mod:`deltacourse.dynamics` expressed through the inverse
   kinematics (:func:`cartesian_lagrangian`). Its midpoint discretization (6.16) and the derivatives
-  ``D1 L_d``, ``D2 L_d`` come from :func:`deltacourse.dmoc.discretize`.
+  ``D1 ℒ_d``, ``D2 ℒ_d`` come from :func:`deltacourse.dmoc.discretize`.
 * **Generalized forces.** The motor torques do the virtual work
   ``tau . delta theta = tau . (d theta/dP) delta P``, so in P-coordinates they act as the generalized
   force ``F = (d theta/dP)^T tau``. With the midpoint rule, (6.17), the matrix is evaluated at the
@@ -26,22 +26,23 @@ The discrete problem solved here (``n`` intervals, nodes ``P_0 = start .. P_n = 
   :meth:`deltacourse.dmoc.DiscreteMechanics.residual_matrix`, fed with the transformed forces),
   ``|u_i| <= tau_max``, every node inside the workspace box of Table 3.1 (for the D4-500 the whole
   box is reachable, so the inverse kinematics exists everywhere; a margin constraint
-  ``|K_i / rho_i| <= 1 - 1e-3`` per leg guards robots whose box is not), and obstacle avoidance.
+  ``|K_i| <= (1 - 1e-3) sqrt(a_i^2 + b_i^2)`` on each leg's closure (3.2) guards robots whose box is
+  not), and obstacle avoidance.
 * **Obstacle avoidance on the continuous path.** The obstacles are 2-D (in the plate's plane, extruded
   in ``z``). A constraint on the nodes alone is not enough: with ``n = 10`` the straight segment
   between two admissible nodes cuts 7-8 mm into the square of Example 1. So each segment ``k`` and
-  each obstacle ``j`` get their own *separating line* ``a . x = b`` with ``a = (cos phi, sin phi)``,
-  ``phi_kj`` and ``b_kj`` being extra unknowns of the NLP::
+  each obstacle ``j`` get their own *separating line* ``n_kj . x = d_kj`` with
+  ``n_kj = (cos psi_kj, sin psi_kj)``, ``psi_kj`` and ``d_kj`` being extra unknowns of the NLP::
 
-      a . P_k - b >= c,   a . P_{k+1} - b >= c          (both ends of the segment on one side)
-      a . v - b <= 0   for every vertex v of a polygon   (the obstacle on the other side)
-      a . centre - b <= -r                               (a disc of radius r on the other side)
+      n . P_k - d >= delta,   n . P_{k+1} - d >= delta  (both ends of the segment on one side)
+      n . v - d <= 0   for every vertex v of a polygon   (the obstacle on the other side)
+      n . centre - d <= -r                               (a disc of radius r on the other side)
 
   By the separating-hyperplane theorem such a line exists exactly when the segment keeps the
-  distance ``c`` (the clearance) from the convex obstacle, so the constraint is neither
+  distance ``delta`` (the clearance) from the convex obstacle, so the constraint is neither
   conservative nor leaky. ``avoid="nodes"`` keeps one line per node instead (the node-only
   formulation, to show what goes wrong), ``avoid="none"`` drops the obstacles.
-* **Objective** (6.19): ``J = w_len sum_k |P_{k+1} - P_k| + w_time sum_k h_k``, the length smoothed as
+* **Objective** (6.19): ``Phi = w_len sum_k |P_{k+1} - P_k| + w_time sum_k h_k``, the length smoothed as
   ``sqrt(|d|^2 + eps^2)`` with ``eps = 1e-4 m`` (the reported ``length`` is the exact one).
 
 Scaling: positions in units of 0.1 m, torques as ``u / tau_max``, time steps as ``h / 0.01 s``, each
@@ -134,7 +135,7 @@ _P_SCALE = 0.1  # m: unit of the node and line-offset variables
 _H_REF = 0.01  # s: unit of the time-step variables
 _MARGIN_SCALE = 0.01  # m: unit of the obstacle-margin constraints
 _LEN_EPS = 1e-4  # m: smoothing of |P_{k+1} - P_k|
-_REACH_EPS = 1e-3  # margin of the reachability constraint |K / rho| <= 1 - eps
+_REACH_EPS = 1e-3  # margin of the reachability constraint |K| / sqrt(a^2 + b^2) <= 1 - eps
 _N_ANGLES = 360  # candidate directions when initializing the separating lines
 _AVOID = ("segments", "nodes", "none")
 _SAFETY = 1e-6  # m: extra clearance of the two-step plans, so that a touching path stays outside after smoothing
@@ -150,7 +151,7 @@ def _kinematics(robot: DeltaRobot) -> tuple[ca.Function, ca.Function]:
 
 
 def cartesian_lagrangian(robot: DeltaRobot, p, pdot):
-    """The Lagrangian in plate coordinates, ``L(P, Pdot) = T - V`` with ``theta = ik(P)`` (ch. 6.2).
+    """The Lagrangian in plate coordinates, ``ℒ(P, Pdot) = T - V`` with ``theta = ik(P)`` (ch. 6.2).
 
     ``T = m_nt |Pdot|^2 / 2 + I_b |J^{-1}(P) Pdot|^2 / 2`` and
     ``V = m_nt g P_z - m_arm g r_Gb sum_i sin(theta_i)``, where ``J^{-1} = d theta / d P`` is the
@@ -255,7 +256,7 @@ def _torques_from_forces(robot: DeltaRobot, points: np.ndarray, forces: np.ndarr
 
 
 def _reach_ratio(robot: DeltaRobot, p):
-    """``K_i / rho_i`` of the closed-form inverse kinematics per leg (|.| <= 1 where reachable)."""
+    """``K_i / sqrt(a_i^2 + b_i^2)`` of the closure (3.2) per leg (|.| <= 1 where reachable)."""
     out = []
     for i in range(3):
         a, b, k = ik_coefficients(robot, p, i)
@@ -301,7 +302,7 @@ def _check_endpoint(robot: DeltaRobot, p: np.ndarray, name: str, obstacles: tupl
 
 
 def _obstacle_support(o, directions: np.ndarray) -> np.ndarray:
-    """``max over the obstacle of a . x`` for unit directions ``a`` (rows)."""
+    """``max over the obstacle of n . x`` for unit directions ``n`` (rows)."""
     if isinstance(o, Circle):
         return directions @ np.asarray(o.center) + o.radius
     return (directions @ o.corners.T).max(axis=1)
@@ -496,7 +497,7 @@ class SPPTOSolution:
     min_distance : float
         Smallest distance from a segment of the path to an obstacle, m (``inf`` without obstacles).
     lines : (n_obstacles, n_lines, 3) array
-        The separating lines ``(a_x, a_y, b)`` found, one per segment (``avoid="segments"``) or per
+        The separating lines ``(n_x, n_y, d)`` (normal and offset) found, one per segment (``avoid="segments"``) or per
         interior node (``"nodes"``) and obstacle.
     """
 
@@ -549,9 +550,9 @@ class SPPTOSolution:
         return CartesianPath.from_waypoints(_distinct(self.points), self.problem.robot, name="SPPTO nodes")
 
     def summary(self) -> str:
-        """One line: status, length, time, cost."""
+        """One line: status, length, time, cost Φ (6.19)."""
         return (f"{'converged' if self.converged else 'FAILED'} ({self.message}, {self.iterations} it): "
-                f"length {self.length:.5f} m, time {self.total_time:.5f} s, J {self.cost:.5f}")
+                f"length {self.length:.5f} m, time {self.total_time:.5f} s, Φ {self.cost:.5f}")
 
 
 def _frozen(a) -> np.ndarray:
@@ -761,7 +762,7 @@ def sppto(
     obstacles : Rectangle, Circle, Polygon or a sequence of them
         2-D obstacles in the plate's plane (extruded in ``z``).
     n : int
-        Number of intervals (the thesis' ``N = 10``), ``n >= 2``.
+        Number of intervals (the thesis uses ``n = 10``), ``n >= 2``.
     tau0 : float or (3,), optional
         Initial torque on every joint (or per joint) and interval, N m (Tables 6.1, 6.4). ``None``:
         torques that fit the guessed motion (discrete inverse dynamics).

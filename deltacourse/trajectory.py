@@ -4,10 +4,10 @@ The path is fixed, ``q = f(s)`` with ``s`` the arc length of the plate's path; o
 ``s(t)`` is free. With ``qdot = f' sdot`` and ``qddot = f'' sdot² + f' sddot`` (5.2)-(5.3) the
 equations of motion ``tau = M qddot + C qdot + G`` become, along the path,
 
-    tau = m(s) sddot + c(s) sdot² + g(s),   m = M f',  c = M f'' + C(q, f') f',  g = G      (5.6)
+    tau = mu(s) sddot + nu(s) sdot² + gamma(s),   mu = M f',  nu = M f'' + C(q, f') f',  gamma = G      (5.6)
 
 and every torque limit ``tau_min <= tau_i <= tau_max`` turns into a bound on the pseudo-acceleration,
-``L(s, sdot) <= sddot <= U(s, sdot)`` (5.9)-(5.11), (5.15)-(5.16). Where the bounds cross, ``L = U``,
+``alpha(s, sdot) <= sddot <= beta(s, sdot)`` (5.9)-(5.11), (5.15)-(5.16). Where the bounds cross, ``alpha = beta``,
 lies the velocity limit curve (VLC, 5.17): no admissible motion is faster.
 
 Methods (all return a :class:`Trajectory`):
@@ -65,7 +65,7 @@ __all__ = [
     "evaluate_dense",
 ]
 
-#: |m_i(s)| below this (kg m) counts as zero inertia: joint i's torque does not depend on sddot
+#: |mu_i(s)| below this (kg m) counts as zero inertia: joint i's torque does not depend on sddot
 _ZERO_INERTIA = 1e-12
 
 
@@ -151,9 +151,9 @@ def _check_int(value, name: str, minimum: int) -> int:
 
 
 def path_dynamics(robot: DeltaRobot, joint_path, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The coefficients of the dynamics along the path, ``tau = m sddot + c sdot² + g`` (5.6).
+    """The coefficients of the dynamics along the path, ``tau = mu sddot + nu sdot² + gamma`` (5.6).
 
-    ``m = M(f) f'``, ``c = M(f) f'' + C(f, f') f'`` and ``g = G(f)``, from the batched
+    ``mu = M(f) f'``, ``nu = M(f) f'' + C(f, f') f'`` and ``gamma = G(f)``, from the batched
     :func:`~deltacourse.dynamics.mass_matrix`, :func:`~deltacourse.dynamics.coriolis_matrix`
     (``C(q, qdot) qdot`` is quadratic in ``qdot``, so ``C(f, f' sdot) f' sdot = C(f, f') f' sdot²``)
     and :func:`~deltacourse.dynamics.gravity_vector`.
@@ -167,7 +167,7 @@ def path_dynamics(robot: DeltaRobot, joint_path, s) -> tuple[np.ndarray, np.ndar
 
     Returns
     -------
-    (m, c, g) : three arrays of shape (n, 3)
+    (mu, nu, gamma) : three arrays of shape (n, 3)
 
     Examples
     --------
@@ -179,17 +179,17 @@ def path_dynamics(robot: DeltaRobot, joint_path, s) -> tuple[np.ndarray, np.ndar
     >>> robot = DeltaRobot()
     >>> jp = CartesianPath.from_waypoints([[-0.05, 0, -0.40], [0.05, 0.02, -0.38]]).joint_path(robot)
     >>> s, sd, sdd = np.array([0.03]), 2.0, 15.0
-    >>> m, c, g = path_dynamics(robot, jp, s)
+    >>> mu, nu, gamma = path_dynamics(robot, jp, s)
     >>> q, dq, ddq = jp.derivatives(s)
     >>> tau = robot.inverse_dynamics(q, dq * sd, ddq * sd**2 + dq * sdd)
-    >>> bool(np.allclose(m * sdd + c * sd**2 + g, tau))
+    >>> bool(np.allclose(mu * sdd + nu * sd**2 + gamma, tau))
     True
     """
     return _path_data(robot, _joint_path(robot, joint_path), s)[3:]
 
 
 def _path_data(robot: DeltaRobot, jp: JointPath, s):
-    """``(q, f', f'', m, c, g)`` at ``s``."""
+    """``(q, f', f'', mu, nu, gamma)`` at ``s`` (``m, c, g`` in the code)."""
     q, dq, ddq = jp.derivatives(s)
     mm = mass_matrix(robot, q)
     cc = coriolis_matrix(robot, q, dq)
@@ -211,32 +211,32 @@ def _check_gravity(g: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray, s: n
 
 
 def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds ``L(s, sdot) <= sddot <= U(s, sdot)`` from the torque limits (5.9)-(5.11), (5.15)-(5.16).
+    """Bounds ``alpha(s, sdot) <= sddot <= beta(s, sdot)`` from the torque limits (5.9)-(5.11), (5.15)-(5.16).
 
-    For joint ``i`` the limits ``tau_min <= m_i sddot + c_i sdot² + g_i <= tau_max`` (5.8) give
-    ``(tau_min - c_i sdot² - g_i) / m_i <= sddot <= (tau_max - c_i sdot² - g_i) / m_i`` if ``m_i > 0``,
-    with the two ends exchanged if ``m_i < 0``. ``L`` is the largest lower bound, ``U`` the smallest
-    upper bound. A joint with zero inertia along the path (``m_i = 0``, common on a Delta robot) does
-    not bound ``sddot`` at all; if its torque ``c_i sdot² + g_i`` is outside the limits, no
-    acceleration is admissible and ``L = +inf``, ``U = -inf``.
+    For joint ``i`` the limits ``tau_min <= mu_i sddot + nu_i sdot² + gamma_i <= tau_max`` (5.8) give
+    ``(tau_min - nu_i sdot² - gamma_i) / mu_i <= sddot <= (tau_max - nu_i sdot² - gamma_i) / mu_i`` if
+    ``mu_i > 0``, with the two ends exchanged if ``mu_i < 0``. ``alpha`` is the largest lower bound,
+    ``beta`` the smallest upper bound. A joint with zero inertia along the path (``mu_i = 0``, common on a
+    Delta robot) does not bound ``sddot`` at all; if its torque ``nu_i sdot² + gamma_i`` is outside the
+    limits, no acceleration is admissible and ``alpha = +inf``, ``beta = -inf``.
 
     Parameters
     ----------
     m, c, g : array_like, shape (n, 3)
-        Coefficients of (5.6), see :func:`path_dynamics`.
+        The coefficients ``mu``, ``nu``, ``gamma`` of (5.6), see :func:`path_dynamics`.
     sdot : array_like, shape (n,) or scalar
         Pseudo-velocity.
     tau_min, tau_max : float or array_like (3,)
 
     Returns
     -------
-    (L, U) : arrays of shape (n,)
+    (alpha, beta) : arrays of shape (n,)
 
     Examples
     --------
-    >>> L, U = acceleration_bounds([[2.0, -1.0, 0.0]], [[0.0, 0.0, 1.0]], [[0.0, 0.0, 0.0]],
-    ...                            [1.0], -4.0, 4.0)
-    >>> L.tolist(), U.tolist()
+    >>> alpha, beta = acceleration_bounds([[2.0, -1.0, 0.0]], [[0.0, 0.0, 1.0]], [[0.0, 0.0, 0.0]],
+    ...                                    [1.0], -4.0, 4.0)
+    >>> alpha.tolist(), beta.tolist()
     ([-2.0], [2.0])
     """
     m = np.atleast_2d(np.asarray(m, dtype=float))
@@ -256,7 +256,7 @@ def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np
 
 
 def _bound_coefficients(m, c, g, tau_min, tau_max):
-    """Write the per-joint bounds as lines in ``x = sdot²``: ``U_i = aU_i + b_i x``, ``L_i = aL_i + b_i x``.
+    """Write the per-joint bounds as lines in ``x = sdot²``: ``beta_i = aU_i + b_i x``, ``alpha_i = aL_i + b_i x``.
 
     Zero-inertia joints get ``aU = +inf``, ``aL = -inf``, ``b = 0`` (they never bind ``sddot``).
     """
@@ -274,10 +274,10 @@ def _vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
     """The velocity limit curve in ``x = sdot²``, in closed form at every ``s`` (5.17).
 
     The admissible ``x`` at one ``s`` is where every lower bound is below every upper bound,
-    ``L_i(x) <= U_j(x)`` for all pairs ``(i, j)``: a linear inequality in ``x`` per pair. With the
+    ``alpha_i(x) <= beta_j(x)`` for all pairs ``(i, j)``: a linear inequality in ``x`` per pair. With the
     gravity torques inside the limits it holds at ``x = 0``, so each pair whose lines converge
     (``b_i > b_j``) caps ``x`` at ``(aU_j - aL_i) / (b_i - b_j)``. A zero-inertia joint caps ``x``
-    where its torque ``c_i x + g_i`` reaches a limit. The VLC is the smallest cap (``inf`` if none).
+    where its torque ``nu_i x + gamma_i`` reaches a limit. The VLC is the smallest cap (``inf`` if none).
     """
     a_up, a_low, b = _bound_coefficients(m, c, g, tau_min, tau_max)
     zero = np.abs(m) <= _ZERO_INERTIA
@@ -302,8 +302,8 @@ def _vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
 def velocity_limit_curve(robot: DeltaRobot, path, s, tau_max=None) -> np.ndarray:
     """The velocity limit curve: the largest admissible pseudo-velocity at each ``s`` (5.17).
 
-    Above it no pseudo-acceleration satisfies all torque limits (``L > U``). Computed in closed form
-    per ``s`` from the pairwise conditions ``L_i <= U_j`` and the zero-inertia joints.
+    Above it no pseudo-acceleration satisfies all torque limits (``alpha > beta``). Computed in closed
+    form per ``s`` from the pairwise conditions ``alpha_i <= beta_j`` and the zero-inertia joints.
 
     Parameters
     ----------
@@ -334,8 +334,8 @@ def velocity_limit_curve(robot: DeltaRobot, path, s, tau_max=None) -> np.ndarray
     >>> path = CartesianPath.from_waypoints([[-0.05, 0, -0.40], [0, 0.03, -0.38], [0.05, 0, -0.40]])
     >>> s = np.linspace(0, path.length, 5)
     >>> v = velocity_limit_curve(robot, path, s)
-    >>> L, U = acceleration_bounds(*path_dynamics(robot, path, s), v, -35.2, 35.2)
-    >>> bool(np.allclose(L, U, rtol=1e-6, atol=1e-6))
+    >>> alpha, beta = acceleration_bounds(*path_dynamics(robot, path, s), v, -35.2, 35.2)
+    >>> bool(np.allclose(alpha, beta, rtol=1e-6, atol=1e-6))
     True
     """
     jp = _joint_path(robot, path)
@@ -367,7 +367,7 @@ _OFF_HI = (np.inf, 0.0)  # an inactive line u <= +inf
 
 
 def _zero_inertia_cap(m, c, g, tau_min, tau_max) -> np.ndarray:
-    """The cap on ``x = sdot²`` of the zero-inertia joints, where ``c_i x + g_i`` reaches a limit."""
+    """The cap on ``x = sdot²`` of the zero-inertia joints, where ``nu_i x + gamma_i`` reaches a limit."""
     zero = np.abs(m) <= _ZERO_INERTIA
     with np.errstate(divide="ignore", invalid="ignore"):
         cap = np.where(c > 0, (tau_max - g) / c, (tau_min - g) / c)
@@ -480,9 +480,9 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     """Time-optimal timing by the phase-plane method (Bobrow; Shin and McKay; thesis §5.1).
 
     In the phase plane ``(s, sdot)`` the fastest motion accelerates as hard as the torques allow,
-    ``sddot = U`` (5.18), and brakes as hard as they allow, ``sddot = L`` (5.19), switching between
+    ``sddot = beta`` (5.18), and brakes as hard as they allow, ``sddot = alpha`` (5.19), switching between
     the two at switching points (§5.1.3, Figs. 5.1-5.2): where a braking curve meets the velocity limit
-    curve tangentially, at a corner of the VLC, or where a joint's inertia along the path ``m_i(s)``
+    curve tangentially, at a corner of the VLC, or where a joint's inertia along the path ``mu_i(s)``
     changes sign (frequent on a Delta robot). The result is bang-bang: at every instant some actuator
     is at its torque limit.
 
@@ -508,7 +508,7 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
         (the envelope of the braking curves, m/s), ``decelerating`` (per interval: braking along such a
         curve), ``switching_s`` and ``switching_kind`` (the switching points on the VLC and what
         caused them: ``"tangent"``, ``"zero-inertia"`` or ``"discontinuity"``), ``meeting_s`` (where an
-        accelerating curve meets a braking curve) and ``zero_inertia_s`` (where some ``m_i`` changes
+        accelerating curve meets a braking curve) and ``zero_inertia_s`` (where some ``mu_i`` changes
         sign).
 
     Raises
@@ -889,6 +889,11 @@ def dp_joint(
       accelerations, ``qddot = f'' sdot² + f' sddot`` with ``sddot = (qddot_i - f_i'' sdot²) / f_i'``.
       No jumps, but where ``f_i'`` changes quickly the constant ``qddot_i`` forces a poor profile of
       ``sdot`` (chapter 5: +6.4 % on the spiral at 50 x 50 against +2.9 % for ``"thesis"``).
+    * ``"thesis-literal"``: (5.42) in every interval, the first one included, as the formula reads.
+      The other joints then leave the start with a velocity although the robot is at rest: a
+      relaxation that breaks the rest condition, offered only to study the thesis' numbers (with
+      it the DP can come out below the phase-plane time on the same nodes). ``info["start_jump"]``
+      is the largest velocity at the start, as a fraction of the peak joint speed.
 
     The thesis' modification: the torques of *all* joints are checked at both ends of the interval,
     and the velocities of all joints against ``qdot_max``. The cost is the time; Bellman's recursion
@@ -928,7 +933,7 @@ def dp_joint(
         standing still (``clock_tol=0`` only flags intervals where it turns round).
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
-    other_joints : {"thesis", "path"}
+    other_joints : {"thesis", "path", "thesis-literal"}
         How the other joints cover their steps, see above. The velocity jumps of ``"thesis"`` relax
         the problem, so its time is not bound to stay above the phase-plane time on the same nodes
         (the thesis' own Table 5.2 has its DP with joint 1 below its phase-plane method).
@@ -959,13 +964,19 @@ def dp_joint(
     [1, 2, 3]
     >>> bool(traj.total_time < 1.1 * phase_plane(robot, path, n=30).total_time)
     True
+
+    (5.42) taken literally from the start lets the other joints leave the start moving:
+
+    >>> literal = dp_joint(robot, path, n_s=30, n_v=80, reference=3, other_joints="thesis-literal")
+    >>> bool(literal.info["start_jump"] > 0.01)
+    True
     """
     n_s = _check_int(n_s, "n_s", 1)
     n_v = _check_int(n_v, "n_v", 2)
     if at_turning not in ("path", "reject"):
         raise ValueError(f"at_turning must be 'path' or 'reject', got {at_turning!r}")
-    if other_joints not in ("path", "thesis"):
-        raise ValueError(f"other_joints must be 'path' or 'thesis', got {other_joints!r}")
+    if other_joints not in ("path", "thesis", "thesis-literal"):
+        raise ValueError(f"other_joints must be 'path', 'thesis' or 'thesis-literal', got {other_joints!r}")
     if not (np.isfinite(clock_tol) and 0.0 <= clock_tol < 1.0):
         raise ValueError(f"clock_tol must lie in [0, 1), got {clock_tol!r}")
     jp = _joint_path(robot, path)
@@ -979,7 +990,7 @@ def dp_joint(
         "v": _velocity_grid(sdot_max, vlc, n_v, _reachable_peak(robot, jp, n_s, tmax)), "vlc": vlc, "tmin": tmin, "tmax": tmax,
         "clock_tol": float(clock_tol),
         "other_joints": other_joints,
-        "quadratic": _quadratic_dynamics(robot, q) if other_joints == "thesis" else None,
+        "quadratic": _quadratic_dynamics(robot, q) if other_joints != "path" else None,
         "qdot_max": None if qdot_max is None else np.broadcast_to(np.asarray(qdot_max, dtype=float), (3,)),
     }
     nodes["vel_ok"] = _velocity_ok(dq, nodes["v"], qdot_max)
@@ -1037,7 +1048,8 @@ def _dp_joint_one(ref: int, nd: dict, at_turning: str) -> Trajectory:
                 dt = 2 * dqi[k] / (qa[:, None] + qb[None, :])  # (5.41)
             dt = np.where(np.isfinite(dt) & (dt > 0), dt, np.inf)
             qdd_i = (qb[None, :] ** 2 - qa[:, None] ** 2) / (2 * dqi[k])  # (5.40)
-            if nd["other_joints"] == "thesis" and k > 0:  # from rest: the first interval stays on the path
+            literal = nd["other_joints"] == "thesis-literal"  # (5.42) from the start, breaking the rest condition
+            if literal or (nd["other_joints"] == "thesis" and k > 0):  # from rest: the first interval stays on the path
                 return _thesis_stage(nd, k, v, dt, lo, hi)
             # the path's acceleration that makes joint i accelerate so, at either end
             sdd_a = (qdd_i - fii[k] * v2[:, None]) / fi[k]
@@ -1079,14 +1091,18 @@ def _dp_joint_one(ref: int, nd: dict, at_turning: str) -> Trajectory:
         "vlc": nd["vlc"],
         "sdot_max": float(v[-1]),
     }
-    if nd["other_joints"] == "thesis":
+    if nd["other_joints"] != "path":
         # (5.42): the velocities with which the joints leave node k, against those they arrived with
         leave = 2 * np.diff(q, axis=0) / dts[:, None] - dq[1:] * sdot[1:, None]
         on_path = turning | (np.arange(n_s) == 0)
         jump = np.where(on_path[:, None], 0.0, np.abs(leave - dq[:-1] * sdot[:-1, None]))
-        info["velocity_jump"] = float(jump.max() / max(float(np.max(np.abs(dq * sdot[:, None]))), 1e-300))
+        peak = max(float(np.max(np.abs(dq * sdot[:, None]))), 1e-300)
+        info["velocity_jump"] = float(jump.max() / peak)
         info["velocity_jumps"] = jump
-    msg = f"reference joint {ref}" + (", other joints by (5.42)" if nd["other_joints"] == "thesis" else "")
+        if nd["other_joints"] == "thesis-literal":
+            info["start_jump"] = 0.0 if turning[0] else float(np.max(np.abs(leave[0])) / peak)
+    msg = f"reference joint {ref}" + {"thesis": ", other joints by (5.42)", "path": "",
+                                      "thesis-literal": ", other joints by (5.42) from the start"}[nd["other_joints"]]
     if turning.any():
         verb = "timed by the path parameter" if at_turning == "path" else "rejected"
         msg += f"; {int(turning.sum())} interval(s) where it turns round {verb}"
@@ -1265,7 +1281,7 @@ def evaluate_dense(robot: DeltaRobot, path, traj: Trajectory, per_interval: int 
     Returns
     -------
     dict
-        ``s``, ``t``, ``sdot``, ``tau`` (dense samples, shapes (N,), (N,), (N,), (N, 3));
+        ``s``, ``t``, ``sdot``, ``tau`` (dense samples, shapes (n_dense,), (n_dense,), (n_dense,), (n_dense, 3));
         ``overshoot``: the largest ``|tau_i| / tau_max_i`` (1.0 means exactly at the limit);
         ``saturated_fraction``: the share of nodes where some actuator is within 2 % of its limit
         (torques at the node with the acceleration of the interval that starts there); ``effort``:

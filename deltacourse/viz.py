@@ -470,9 +470,9 @@ _ROT_X90 = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # loc
 def link_transforms(robot: DeltaRobot, theta, half_width: float = 0.025) -> dict[str, np.ndarray]:
     """Homogeneous transforms (base frame) of the moving links for joint angles ``theta``.
 
-    Keys are paths below the robot's prefix: ``upper_arm_i`` (local y from ``F_i`` to ``J_i``,
-    local x along the motor axis ``t_i``), ``elbow_i`` (at ``J_i``, local y along ``t_i``),
-    ``forearm_i_a`` / ``forearm_i_b`` (local y from ``J_i -/+ w t_i`` to ``P_i -/+ w t_i``) and
+    Keys are paths below the robot's prefix: ``upper_arm_i`` (local y from ``F_i`` to ``E_i``,
+    local x along the motor axis ``t_i``), ``elbow_i`` (at ``E_i``, local y along ``t_i``),
+    ``forearm_i_a`` / ``forearm_i_b`` (local y from ``E_i -/+ w t_i`` to ``P_i -/+ w t_i``) and
     ``plate`` (a pure translation to the plate centre ``P = fk(theta)``), for ``i = 1, 2, 3``.
 
     Parameters
@@ -1395,6 +1395,62 @@ def plot_clearance(ax, obstacles: Iterable[Any], clearance: float, lim: float = 
     kw.setdefault("colors", "tab:red")
     kw.setdefault("linewidths", 1)
     return ax.contour(X, Y, d, levels=[clearance], **kw)
+
+
+def zoom_inset(ax, obstacles: Iterable[Any], margin: float = 0.02, loc=(0.56, 0.04, 0.42, 0.42), window=None):
+    """A magnified copy of a scene around its obstacles, drawn as an inset of ``ax`` (lower right).
+
+    The window is the obstacles' bounding box grown by ``margin`` (m) on every side, unless
+    ``window`` gives it; a frame on ``ax`` marks it. Draw the paths into both axes (``for a in (ax, axi): a.plot(...)``).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The scene, e.g. from :func:`plot_scene`.
+    obstacles : iterable
+        Rectangles and circles of :mod:`deltacourse.planning`.
+    margin : float
+        Space around the obstacles, m.
+    loc : (x0, y0, width, height)
+        Place of the inset in axes coordinates.
+    window : ((x0, x1), (y0, y1)), optional
+        The part of the plane to magnify, m (e.g. the side of a disc that a path passes).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The inset.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from deltacourse.planning import Rectangle
+    >>> axi = zoom_inset(Figure().add_subplot(), [Rectangle((0, 0), (0.02, 0.02))], margin=0.01)
+    >>> [round(float(v), 3) for v in (*axi.get_xlim(), *axi.get_ylim())]
+    [-0.01, 0.03, -0.01, 0.03]
+    >>> [float(v) for v in zoom_inset(Figure().add_subplot(), [], window=((0, 1), (2, 3))).get_ylim()]
+    [2.0, 3.0]
+    """
+    obstacles = list(obstacles)
+    lo, hi = [], []
+    for obs in obstacles if window is None else ():
+        if _obstacle_kind(obs) == "box":
+            lo.append(_xy(obs, "lower")[:2])
+            hi.append(_xy(obs, "upper")[:2])
+        else:
+            c, r = _xy(obs, "center")[:2], float(obs.radius)
+            lo.append(c - r)
+            hi.append(c + r)
+    if window is None:
+        (x0, y0), (x1, y1) = np.min(lo, axis=0) - margin, np.max(hi, axis=0) + margin
+    else:
+        (x0, x1), (y0, y1) = window
+    axi = ax.inset_axes(loc)
+    plot_obstacles(axi, obstacles)
+    axi.set(xlim=(x0, x1), ylim=(y0, y1), xticks=[], yticks=[])
+    axi.set_aspect("equal")
+    ax.indicate_inset_zoom(axi, edgecolor="0.4")
+    return axi
 
 
 def plot_path_2d(ax, points, endpoints: bool = True, **kw):

@@ -128,6 +128,6 @@ def test_sections_follow_their_chapter_in_the_toc():
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     for part in toc["parts"]:
         for chapter in part["chapters"]:
-            m = re.match(r"notebooks/(\d\d)_", chapter["file"])
+            m = re.match(r"notebooks/(\d\d_|A)", chapter["file"])
             for section in chapter.get("sections", []):
-                assert m and section["file"].startswith(f"notebooks/{m.group(1)}_"), section["file"]
+                assert m and section["file"].startswith(f"notebooks/{m.group(1)}"), section["file"]

@@ -261,6 +261,16 @@ def test_dp_joint_on_the_path(spiral, helix, reference_times):
         dp_joint(ROBOT, spiral, n_s=10, n_v=10, other_joints="free")
 
 
+def test_dp_joint_literal_thesis_variant_breaks_the_rest_condition(spiral):
+    """other_joints="thesis-literal": (5.42) from the start; the other joints leave the start moving and
+    the DP can undercut the phase-plane time on the same nodes (spiral, joint 1: 0.1920 s < 0.1934 s)."""
+    literal = dp_joint(ROBOT, spiral, n_s=50, n_v=50, reference=1, other_joints="thesis-literal")
+    thesis = dp_joint(ROBOT, spiral, n_s=50, n_v=50, reference=1)
+    assert literal.info["start_jump"] > 0.01 and "start_jump" not in thesis.info
+    assert literal.total_time < phase_plane(ROBOT, spiral, n=50).total_time < thesis.total_time
+    assert "from the start" in literal.message
+
+
 def test_dp_joint_thesis_variant_checks_every_velocity(helix):
     # the joint-velocity limit holds for the velocities of (5.42) with which the joints leave each node
     qd = 12.0
