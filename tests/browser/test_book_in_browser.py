@@ -160,6 +160,17 @@ def _ch3_payload(payload, a):
     return ["tau = (" + ", ".join(f"{t:+.2f}" for t in tau) + ") N m"]
 
 
+def _ch4_moved_rectangle(x):
+    from deltacourse import examples
+    from deltacourse import planning as pl
+    from deltacourse.reproduce import GA_PARAMETERS
+
+    s, g, (_, disc), b = examples.planning(2)
+    obs = [pl.Rectangle((x - 0.025, -0.015), (x + 0.025, 0.015)), disc]
+    ga = pl.ga(s, g, obs, b, seed=0, straighten=False, **GA_PARAMETERS[2])
+    return [f"thesis GA, x = {x:.3f} m: length {ga.length:.5f} m (exact {pl.shortest_path(s, g, obs, b).length:.5f} m)"]
+
+
 def _ch5_phase_plane(path, tau_max):
     from deltacourse import examples
     from deltacourse import trajectory as tr
@@ -178,6 +189,15 @@ def _ch6_weights(example, w_len):
     return [f"length {sol.length:.5f} m, time {sol.total_time:.5f} s, Φ = {sol.cost:.5f}"]
 
 
+def _ch7_planner(example):
+    from deltacourse import examples
+    from deltacourse import planning as pl
+    from deltacourse.reproduce import GA_PARAMETERS
+
+    res = pl.ga(*examples.planning(example), seed=0, straighten=False, **GA_PARAMETERS[example])
+    return [f"Example {example}, thesis GA: ℓ = {res.length:.6f} m"]
+
+
 #: (page, explorer on the page, {control label: option shown}, what the package says it must show)
 AGREES = [
     ("01_2_model_and_poses", 0, {"θ₁ [deg]": "60", "θ₂ [deg]": "-20"}, lambda: _ch1_pose(60.0, -20.0)),
@@ -185,8 +205,11 @@ AGREES = [
      lambda: _ch2_conditioning(0.10, 0.0, -0.45)),
     ("03_2_using_the_model", 0, {"payload [kg]": "1.5", "plate acceleration": "10 g along +x"},
      lambda: _ch3_payload(1.5, (10 * 9.81, 0.0, 0.0))),
+    ("04_5_constraints_and_robot", 0, {"method": "thesis GA", "rectangle's centre x [m]": "0.025"},
+     lambda: _ch4_moved_rectangle(0.025)),
     ("05_2_phase_plane", 0, {"path": "helix", "τ_max [N m]": "22"}, lambda: _ch5_phase_plane("helix", 22.0)),
     ("06_5_weights", 0, {"example": "Example 2 (disc)", "w_len": "2"}, lambda: _ch6_weights(2, 2.0)),
+    ("07_summary", 0, {"example": "Example 2", "planner": "thesis GA"}, lambda: _ch7_planner(2)),
 ]
 
 
