@@ -11,6 +11,8 @@ Optimization of Delta Parallel Robot* (Universität Paderborn, 2015). One module
 * :mod:`deltacourse.dmoc` -- discrete mechanics and optimal control for any Lagrangian system
 * :mod:`deltacourse.sppto` -- simultaneous path planning and trajectory optimization (ch. 6)
 * :mod:`deltacourse.viz` -- meshcat scenes and matplotlib figures
+* :mod:`deltacourse.explorer` -- interactive studies, live in Jupyter, precomputed in the static book
+* :mod:`deltacourse.timing` -- wall-clock timing for the course's speed figures
 * :mod:`deltacourse.examples` -- the thesis' examples
 
 >>> import deltacourse as dc
