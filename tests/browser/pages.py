@@ -75,10 +75,15 @@ def wait_for_widgets(tab, timeout: float = 30000) -> None:
 
 def _label(control) -> str:
     text = control.evaluate("c => (c.querySelector('.widget-label') || {}).innerText || ''")
-    return text.strip()
+    return text.replace("\xa0", " ").strip()
 
 
 def _readout(control, kind: str) -> str:
+    """What the control shows as its value (the widgets write spaces as no-break spaces)."""
+    return _shown_value(control, kind).replace("\xa0", " ")
+
+
+def _shown_value(control, kind: str) -> str:
     if kind == "slider":
         return control.evaluate("c => (c.querySelector('.widget-readout') || {}).innerText || ''").strip()
     if kind == "dropdown":
