@@ -110,7 +110,7 @@ def _move(tab, control, kind: str) -> None:
         buttons[((active[0] if active else -1) + 1) % len(buttons)].click()
     else:
         control.query_selector("input").click()
-    tab.wait_for_timeout(150)
+    tab.wait_for_timeout(80)
 
 
 KINDS = {

@@ -50,8 +50,9 @@ def test_every_chapter_is_built():
         assert any(name.startswith(f"0{n}_") for name in names), f"chapter {n} missing from the build"
 
 
-@pytest.mark.parametrize("page", PAGES, ids=[p.stem for p in PAGES])
-def test_page_offline(browser, page):
+@pytest.mark.parametrize("page", PAGES + PROSE_PAGES, ids=[p.stem for p in PAGES + PROSE_PAGES])
+def test_page(browser, page):
+    """One load of the page: offline, math, widgets, meshcat, at most 12 screens, every control alive."""
     failed, outside = [], []
     tab = browser.new_page()
 
@@ -94,9 +95,18 @@ def test_page_offline(browser, page):
             moved = element.screenshot() != first
         assert moved, f"{page.name}: a meshcat animation does not move"
 
+    # the page is no taller than 12 screens (measured once everything is drawn)
+    pg.wait_for_widgets(tab)
+    height = pg.page_height(tab)
+    # every slider, drop-down, toggle and checkbox changes what its widget shows
+    moves = pg.move_every_control(tab) if "application/vnd.jupyter.widget-view+json" in source else []
     tab.close()
     assert not outside, f"{page.name} asked the network for: {outside}"
     assert not failed, f"{page.name}: failed requests: {failed}"
+    assert height <= pg.MAX_HEIGHT, (
+        f"{page.name} is {height} px tall, {height / pg.WINDOW['height']:.1f} screens (at most {pg.MAX_SCREENS})")
+    dead = [f"widget {m.box}: {m.kind} {m.label!r} -> {m.value!r}" for m in moves if not m.changed]
+    assert not dead, f"{page.name}: moving these changes nothing: {dead}"
 
 
 def _open(browser, page):
@@ -106,27 +116,6 @@ def _open(browser, page):
     tab.goto(page.as_uri(), wait_until="load")
     pg.wait_for_widgets(tab)
     return tab
-
-
-@pytest.mark.parametrize("page", PAGES + PROSE_PAGES, ids=[p.stem for p in PAGES + PROSE_PAGES])
-def test_page_fits_in_twelve_screens(browser, page):
-    tab = _open(browser, page)
-    height = pg.page_height(tab)
-    tab.close()
-    assert height <= pg.MAX_HEIGHT, (
-        f"{page.name} is {height} px tall, {height / pg.WINDOW['height']:.1f} screens (at most {pg.MAX_SCREENS})")
-
-
-WIDGET_PAGES = [p for p in PAGES if "application/vnd.jupyter.widget-view+json" in p.read_text()]
-
-
-@pytest.mark.parametrize("page", WIDGET_PAGES, ids=[p.stem for p in WIDGET_PAGES])
-def test_every_control_changes_what_it_shows(browser, page):
-    tab = _open(browser, page)
-    moves = pg.move_every_control(tab)
-    tab.close()
-    dead = [f"widget {m.box}: {m.kind} {m.label!r} -> {m.value!r}" for m in moves if not m.changed]
-    assert not dead, f"{page.name}: moving these changes nothing: {dead}"
 
 
 # ---------------------------------------------------------------- what a study shows is the package's
