@@ -5,6 +5,11 @@ BIN    := $(VENV)/bin
 PY     := $(BIN)/python
 STAMP  := $(VENV)/.installed
 JB_FLAGS ?=
+# everything a make command starts carries this mark, so that the stray check counts only its own processes
+ifndef DELTACOURSE_BUILD_ID
+DELTACOURSE_BUILD_ID := $(shell date +%s%N)
+endif
+export DELTACOURSE_BUILD_ID
 
 .PHONY: help install vendor no-strays book book-strict book-student student-notebooks browser-test test unit nbval lab clean lock benchmarks
 
@@ -73,13 +78,13 @@ book-student: $(STAMP) $(VENDOR)
 nbval: $(STAMP)
 	$(PY) -m pytest $(XDIST) --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
 
-# fail if a meshcat server or a kernel outlived the run
+# fail if a meshcat server or a kernel that this make command started outlived the run
 no-strays:
-	@if pgrep -f "[m]eshcat-server|[i]pykernel_launcher" >/dev/null; then \
-	  echo "stray processes left running:"; pgrep -af "[m]eshcat-server|[i]pykernel_launcher"; exit 1; fi
+	@$(PYTHON) tools/strays.py
 
+# bound to 127.0.0.1 with a token; root (a container, a lab machine's admin) needs --allow-root
 lab: $(STAMP)
-	$(BIN)/jupyter lab --ip=127.0.0.1 notebooks
+	$(BIN)/jupyter lab --ip=127.0.0.1 $$([ "$$(id -u)" = 0 ] && echo --allow-root) notebooks
 
 benchmarks: $(STAMP)
 	for f in benchmarks/*.py; do echo "== $$f"; $(PY) $$f || exit 1; done

@@ -1357,7 +1357,8 @@ class Certificate:
     time_ratio : float
         ``solution.total_time / certified_time``.
     ok : bool
-        collision-free, ``torque_ratio <= 1 + 1e-6`` and ``|time_ratio - 1| <= time_tolerance``.
+        collision-free (SPPTO: the segments and the C² curve that is timed), ``torque_ratio <= 1 + 1e-6``
+        and ``|time_ratio - 1| <= time_tolerance``.
     message : str
     """
 
@@ -1386,7 +1387,8 @@ def certify(robot: DeltaRobot, solution, n: int = 1000, time_tolerance: float = 
       node times would need are reported.
     * **Time**: a C² curve through the nodes (:meth:`~deltacourse.paths.CartesianPath.from_waypoints`)
       is timed by :func:`deltacourse.trajectory.phase_plane` with ``n`` intervals; the DMOC time
-      must agree within ``time_tolerance`` (10 %).
+      must agree within ``time_tolerance`` (10 %), and that curve must avoid the obstacles too (it is
+      the motion whose time certifies the solution's).
 
     Returns
     -------
@@ -1451,10 +1453,12 @@ def certify(robot: DeltaRobot, solution, n: int = 1000, time_tolerance: float = 
     ratio = solution.total_time / t_cert if np.isfinite(t_cert) else float("nan")
     if not free:
         notes.append("a segment enters an obstacle")
+    if np.isfinite(t_cert) and not spline_free:
+        notes.append("the C² curve through the nodes enters an obstacle")
     if tr > 1 + 1e-6:
         notes.append("torque limit exceeded")
     if np.isfinite(ratio) and abs(ratio - 1) > time_tolerance:
         notes.append(f"DMOC time differs from the phase-plane time by {100 * (ratio - 1):+.1f} %")
-    ok = bool(free and tr <= 1 + 1e-6 and np.isfinite(ratio) and abs(ratio - 1) <= time_tolerance)
+    ok = bool(free and spline_free and tr <= 1 + 1e-6 and np.isfinite(ratio) and abs(ratio - 1) <= time_tolerance)
     return Certificate("sppto", bool(free), bool(nodes_free), _min_distance(pts[:, :2], obs), tr, smooth_tr,
                        bool(spline_free), t_cert, l_cert, float(ratio), ok, "; ".join(notes) or "ok")

@@ -531,13 +531,16 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     ValueError: the torque limits cannot hold the robot on this path: at s = 0.0000 m joint 2 needs -0.709 N m against gravity alone, outside [-0.500, 0.500] N m
     """
     n = _check_int(n, "n", 1)
+    if n < 2:
+        raise ValueError("phase_plane needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
+                         "constant, so a motion that starts and ends at rest never moves (its time is infinite)")
     jp = _joint_path(robot, path)
     tmin, tmax = _limits(robot, tau_max)
     s = np.linspace(0.0, jp.length, n + 1)
     q, dq, _, m, c, g = _path_data(robot, jp, s)
     _check_gravity(g, tmin, tmax, s)
     xmax = _vlc_squared(m, c, g, tmin, tmax)
-    if n > 1 and np.min(xmax[1:-1]) <= 0.0:
+    if np.min(xmax[1:-1]) <= 0.0:
         k = int(np.argmin(xmax[1:-1])) + 1
         raise ValueError(f"the path cannot be traversed: the velocity limit curve touches zero at s = {s[k]:.4f} m")
     a_up, a_low, b = _bound_coefficients(m, c, g, tmin, tmax)

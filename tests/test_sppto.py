@@ -269,3 +269,30 @@ def test_geometry_helpers():
     f = fillet_polyline([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], 0.2)
     assert np.allclose(f[0], [0, 0]) and np.allclose(f[-1], [1, 1]) and len(f) > 5
     assert np.linalg.norm(np.diff(f, axis=0), axis=1).sum() == pytest.approx(2 - 0.4 + np.pi * 0.1, abs=1e-3)
+
+
+def test_the_certificate_requires_the_timed_curve_to_avoid_the_obstacles():
+    """A disc placed where the C² curve through the nodes bulges out, clear of every straight segment:
+    the segments pass, the curve whose time certifies the solution does not, so the certificate fails."""
+    import dataclasses
+
+    from deltacourse.paths import CartesianPath
+    from deltacourse.sppto import _distinct
+
+    start, goal, obstacles = examples.sppto(1)
+    sol = sppto(ROBOT, start, goal, obstacles, n=10)
+    assert certify(ROBOT, sol).ok
+    pts = np.asarray(sol.points)
+    curve = CartesianPath.from_waypoints(_distinct(pts), ROBOT)
+    dense = curve.position(np.linspace(0.0, curve.length, 4001))[:, :2]
+    # the curve's point farthest from the polygon through the nodes
+    w = np.linspace(0.0, 1.0, 401)[:, None]
+    poly = np.concatenate([a + w * (b - a) for a, b in zip(pts[:-1, :2], pts[1:, :2])])
+    gap = np.min(np.linalg.norm(dense[:, None] - poly[None], axis=2), axis=1)
+    far = int(np.argmax(gap))
+    assert gap[far] > 1e-5
+    disc = Circle(tuple(dense[far]), 0.4 * gap[far])
+    moved = dataclasses.replace(sol, problem=dataclasses.replace(sol.problem, obstacles=(disc,)))
+    cert = certify(ROBOT, moved)
+    assert cert.collision_free and not cert.spline_collision_free
+    assert not cert.ok and "C² curve" in cert.message

@@ -401,3 +401,11 @@ def test_bad_arguments(helix):
         phase_plane(ROBOT, np.zeros((10, 3)))
     with pytest.raises(ValueError, match="no admissible motion"):
         dp_path(ROBOT, helix, n_s=10, n_v=3, sdot_max=50.0)  # a grid too coarse to start moving
+
+
+def test_phase_plane_needs_two_intervals():
+    """On one interval a constant pseudo-acceleration cannot start and end at rest: a clear error, not inf."""
+    jp = examples.spiral_path(ROBOT).joint_path(ROBOT)
+    with pytest.raises(ValueError, match="n >= 2"):
+        phase_plane(ROBOT, jp, n=1)
+    assert np.isfinite(phase_plane(ROBOT, jp, n=2).total_time)
