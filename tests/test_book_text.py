@@ -24,6 +24,8 @@ MAKING = [
     r"(?:was|were) being developed",
     r"picked so that",
     r"while the course was planned",
+    r"while (?:this|the) page was (?:being )?(?:computed|built|made|written|executed)",
+    r"keeps? this page quick",
     r"during (?:the )?development",
     r"the course now\b",
     r"earlier versions? of (?:the|this) (?:course|package)",
