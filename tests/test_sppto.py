@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from deltacourse import DeltaRobot, UnreachableError, examples
-from deltacourse.planning import Circle, Rectangle, is_collision_free, shortest_path
+from deltacourse.planning import Circle, Rectangle, is_collision_free, penetration_depth, shortest_path
 from deltacourse.sppto import (
     THESIS_GUESSES,
     cartesian_mechanics,
@@ -25,13 +25,6 @@ from deltacourse.sppto import (
 ROBOT = DeltaRobot()
 BOUNDS = ((-0.11074, 0.11074), (-0.11074, 0.11074))
 EXACT = {1: 0.2280625, 2: 0.2342767}  # exact shortest paths (m), SPEC §§7, 9
-
-
-def _penetration(points_xy, obstacle, per_segment=400):
-    """Deepest point of the straight segments inside the obstacle (m, 0 if outside)."""
-    w = np.linspace(0.0, 1.0, per_segment + 1)[:, None]
-    dense = np.concatenate([a + w * (b - a) for a, b in zip(points_xy[:-1], points_xy[1:])])
-    return float(max(0.0, -np.min(obstacle.signed_distance(dense))))
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +51,7 @@ def test_thesis_sets_converge_and_are_certified(runs, k):
         # obstacle avoidance on the continuous straight segments, not only on the nodes
         assert is_collision_free(sol.points[:, :2], obstacles)
         assert cert.collision_free and cert.nodes_collision_free
-        assert all(_penetration(sol.points[:, :2], o) < 1e-7 for o in obstacles)
+        assert all(penetration_depth(sol.points[:, :2], o) < 1e-7 for o in obstacles)
         # torques piecewise constant and within the limits; forced DEL equations satisfied
         assert np.max(np.abs(sol.tau)) <= ROBOT.tau_max * (1 + 1e-9)
         assert sol.max_residual < 1e-6
@@ -178,7 +171,7 @@ def test_node_only_constraints_cut_the_corner():
     nodes = sppto(ROBOT, start, goal, obstacles, avoid="nodes")
     assert not nodes.converged and "segment enters an obstacle" in nodes.message
     assert not any(bool(sq.contains(p)) for p in nodes.points[:, :2])  # every node is outside ...
-    assert _penetration(nodes.points[:, :2], sq) > 0.005  # ... but a segment cuts > 5 mm into the square
+    assert penetration_depth(nodes.points[:, :2], sq) > 0.005  # ... but a segment cuts > 5 mm into the square
     assert nodes.length < EXACT[1]  # "shorter than the shortest path": a sure sign of cheating
     cert = certify(ROBOT, nodes)
     assert cert.nodes_collision_free and not cert.collision_free and not cert.ok

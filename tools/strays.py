@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 ENV = "DELTACOURSE_BUILD_ID"
-KINDS = re.compile(r"meshcat-server|ipykernel_launcher|ipykernel\b")
+KINDS = re.compile(r"meshcat-server|ipykernel_launcher")
 
 
 def _environ(pid: str) -> dict[str, str]:
