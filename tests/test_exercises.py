@@ -1121,7 +1121,7 @@ def test_student_edition_shows_no_solution_code(chapter):
 @pytest.mark.parametrize("n, n_obstacles", [(2, 0), (3, 1), (5, 2)])
 def test_unknown_count_reference_is_the_size_of_the_built_program(n, n_obstacles, robot):
     rects = (pl.Rectangle((0.0, 0.0), (0.02, 0.02)), pl.Rectangle((-0.05, 0.03), (-0.03, 0.06)))[:n_obstacles]
-    nlp = sp._build(robot, n, rects, 0.0, 1.0, 1.0, False, 2.0, "segments", ())
+    nlp = sp._build(robot, n, tuple(len(r.rounded_hull[0]) for r in rects), False, 2.0, "segments", ())
     unknowns, equalities, lines = ex._sppto_counts_reference(n, n_obstacles)
     assert nlp["solver"].size_in(0) == (unknowns, 1)
     assert int(np.sum(nlp["lbg"] == nlp["ubg"])) == equalities

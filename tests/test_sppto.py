@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from deltacourse import UnreachableError
+from deltacourse import planning as pl
 from deltacourse.planning import Circle, is_collision_free, penetration_depth, shortest_path
 from deltacourse.sppto import (
     THESIS_GUESSES,
@@ -322,3 +323,33 @@ def test_the_decision_vector_is_laid_out_by_name(robot, sppto_example):
     # a cached solver reports no build time in the solution
     sol = sppto(robot, start, goal, obstacles, n=3, clearance=1e-3, weight_time=0.7, ipopt_options=None)
     assert sol.build_time == 0.0
+
+
+def test_one_built_program_serves_moved_obstacles_weights_and_clearance(robot, sppto_example):
+    """Obstacles, clearance and weights are parameters of the NLP: changing them builds nothing, and the
+    solution follows the new values (the old path cuts the moved square, the new one clears it)."""
+    start, goal, obstacles = sppto_example(1)
+    base = sppto(robot, start, goal, obstacles, n=6)
+    assert base.converged
+    (sq,) = obstacles
+    dx = -0.005  # towards the path, which passes the corner (0, 0.02)
+    moved = [pl.Rectangle((sq.lower[0] + dx, sq.lower[1]), (sq.upper[0] + dx, sq.upper[1]))]
+    assert not pl.is_collision_free(base.points[:, :2], moved)
+    warm = sppto(robot, start, goal, moved, n=6, warm_start=base)
+    cold = sppto(robot, start, goal, moved, n=6)
+    for sol in (warm, cold):
+        assert sol.converged and sol.build_time == 0.0
+        assert pl.is_collision_free(sol.points[:, :2], moved)
+    assert warm.cost == pytest.approx(cold.cost, rel=1e-6)
+    # a four-cornered polygon has the rectangle's structure: the same program
+    quad = [pl.Polygon([(x + dx, y) for x, y in sq.corners])]
+    assert sppto(robot, start, goal, quad, n=6, warm_start=base).cost == pytest.approx(cold.cost, rel=1e-6)
+    # weights: a dearer metre gives a path no longer and a motion no faster
+    heavy = sppto(robot, start, goal, obstacles, n=6, weight_length=2.0, warm_start=base)
+    assert heavy.converged and heavy.build_time == 0.0
+    assert heavy.cost == pytest.approx(2.0 * heavy.length + heavy.total_time, rel=1e-12)
+    assert heavy.length <= base.length + 1e-9 and heavy.total_time >= base.total_time - 1e-9
+    # clearance
+    wide = sppto(robot, start, goal, obstacles, n=6, clearance=0.003, warm_start=base)
+    assert wide.converged and wide.build_time == 0.0
+    assert wide.min_distance >= 0.003 - 1e-7 and base.min_distance < 0.003

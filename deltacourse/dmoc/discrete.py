@@ -138,6 +138,14 @@ class DiscreteMechanics:
         return ca.SX.sym(name, self.dof if n is None else n)
 
     @cached_property
+    def interval_function(self) -> ca.Function:
+        """``(D1 ℒ_d, D2 ℒ_d)(q_k, q_{k+1}, h)`` of one interval in one function: one reverse sweep gives
+        both gradients, and common subexpressions are merged."""
+        qa, qb, h = self._sym("qa"), self._sym("qb"), ca.SX.sym("h")
+        grad = ca.cse(ca.gradient(self.Ld(qa, qb, h), ca.vertcat(qa, qb)))
+        return ca.Function("DLd", [qa, qb, h], [grad[: self.dof], grad[self.dof :]])
+
+    @cached_property
     def del_function(self) -> ca.Function:
         """``r(q_{k-1}, q_k, q_{k+1}, h_{k-1}, h_k, u_{k-1}, u_k)``: the forced DEL residual (5.52)."""
         qa, qb, qc = self._sym("q_prev"), self._sym("q"), self._sym("q_next")
@@ -177,25 +185,23 @@ class DiscreteMechanics:
         n = H.shape[1]
         if U.shape[1] not in (n, n + 1):
             raise ValueError(f"U must have n = {n} or n + 1 columns, got {U.shape[1]}")
-        nodal = U.shape[1] == n + 1
         z = ca.DM.zeros(self.dof)
         v0 = z if qdot0 is None else ca.DM(qdot0)
         vn = z if qdotn is None else ca.DM(qdotn)
-        first = self.start_function(Q[:, 0], Q[:, 1], H[0], U[:, 0], v0)
-        last = (
-            self.end_function(Q[:, n - 1], Q[:, n], H[n - 1], U[:, n], vn)
-            if nodal
-            else self.end_function(Q[:, n - 1], Q[:, n], H[n - 1], U[:, n - 1], vn)
-        )
-        if n < 2:
-            return ca.horzcat(first, last)
-        if nodal:
+        # each interval's D1 Ld and D2 Ld once (both of its nodes' equations use them)
+        d1, d2 = self.interval_function.map(n)(Q[:, :-1], Q[:, 1:], H)
+        half = ca.repmat(H, self.dof, 1) / 2
+        if U.shape[1] == n + 1:
             # trapezoid: f+_{k-1} = (h_{k-1}/2) u_k and f-_k = (h_k/2) u_k, i.e. (5.52) with
             # u_{k-1} and u_k both replaced by the node control u_k
-            ua = ub = U[:, 1:n]
+            f_minus, f_plus = half * U[:, :n], half * U[:, 1:]
         else:
-            ua, ub = U[:, 0 : n - 1], U[:, 1:n]
-        mid = self.del_function.map(n - 1)(Q[:, 0 : n - 1], Q[:, 1:n], Q[:, 2 : n + 1], H[0 : n - 1], H[1:n], ua, ub)
+            f_minus = f_plus = half * U  # (5.61)
+        first = self.D2L(Q[:, 0], v0) + d1[:, 0] + f_minus[:, 0]  # (5.57)
+        last = -self.D2L(Q[:, n], vn) + d2[:, n - 1] + f_plus[:, n - 1]  # (5.58)
+        if n < 2:
+            return ca.horzcat(first, last)
+        mid = d2[:, : n - 1] + d1[:, 1:] + f_plus[:, : n - 1] + f_minus[:, 1:]  # (5.52)
         return ca.horzcat(first, mid, last)
 
 

@@ -58,6 +58,7 @@ from .geometry import (
     Rectangle,
     Shape,
     _as_obstacles,  # noqa: F401 (private, imported by deltacourse.sppto)
+    hull_support_terms,
     is_collision_free,
     path_length,
     penetration_depth,
@@ -85,6 +86,7 @@ __all__ = [
     "PlanResult",
     "Roadmap",
     "path_length",
+    "hull_support_terms",
     "penetration_depth",
     "winding_numbers",
     "is_collision_free",

@@ -107,6 +107,16 @@ def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.n
 # ----------------------------------------------------------------------------
 # obstacles
 # ----------------------------------------------------------------------------
+def hull_support_terms(nx, ny, points, radius) -> tuple:
+    """The terms ``n . p_j + r`` whose maximum is the support function of a rounded hull (points ``p_j``,
+    radius ``r``) in the direction ``n = (nx, ny)``; numbers, arrays or CasADi expressions alike.
+
+    >>> hull_support_terms(0.0, 1.0, [(0.0, 0.0), (1.0, 2.0)], 0.5)
+    (0.5, 2.5)
+    """
+    return tuple(nx * x + ny * y + radius for x, y in points)
+
+
 class Shape:
     """What every obstacle offers, whatever its form: a convex set in the plane of the plate.
 
@@ -115,15 +125,32 @@ class Shape:
     :meth:`tangent_graph_features`; the rest follows.
     """
 
-    def support_terms(self, nx, ny) -> tuple:
-        """Terms whose maximum is the support function ``h(n) = max over the shape of n . x``.
+    @property
+    def rounded_hull(self) -> tuple[np.ndarray, float]:
+        """``(points, radius)``: the shape is the set of points within ``radius`` of the convex hull of
+        ``points`` (rows). A polygon is its corners with radius 0, a disc its centre with its radius.
 
-        For a unit normal ``n = (nx, ny)``: a polygon's ``n . v`` at its corners, a disc's
-        ``n . c + r``. Written with ``+`` and ``*`` only, so that ``nx, ny`` may be NumPy arrays or
-        CasADi expressions: the separating-line constraints of chapter 6 (``n . x <= d`` for every
-        point of the obstacle) are ``d - term >= 0`` for every term.
+        >>> Circle((1.0, 0.0), 0.5).rounded_hull
+        (array([[1., 0.]]), 0.5)
         """
         raise NotImplementedError
+
+    def support_terms(self, nx, ny, points=None, radius=None) -> tuple:
+        """Terms whose maximum is the support function ``h(n) = max over the shape of n . x``.
+
+        For a unit normal ``n = (nx, ny)`` and the shape's :attr:`rounded_hull` ``(points, radius)``,
+        the terms are ``n . p_j + radius``: a polygon's ``n . v`` at its corners, a disc's ``n . c + r``.
+        Written with ``+`` and ``*`` only, so that ``nx, ny`` may be NumPy arrays or CasADi
+        expressions: the separating-line constraints of chapter 6 (``n . x <= d`` for every point of
+        the obstacle) are ``d - term >= 0`` for every term. ``points`` (a sequence of ``(x, y)``
+        pairs) and ``radius`` replace the shape's own, e.g. by symbols of a program that takes the
+        obstacle's position as a parameter.
+
+        >>> [float(t) for t in Rectangle((0, 0), (1, 2)).support_terms(1.0, 0.0)]
+        [0.0, 1.0, 1.0, 0.0]
+        """
+        own, own_radius = self.rounded_hull
+        return hull_support_terms(nx, ny, own if points is None else points, own_radius if radius is None else radius)
 
     def support(self, directions: ArrayLike) -> np.ndarray:
         """The support function ``max over the shape of n . x`` for unit directions ``n`` (rows).
@@ -191,8 +218,9 @@ class _ConvexShape(Shape):
 
     corners: np.ndarray
 
-    def support_terms(self, nx, ny) -> tuple:
-        return tuple(nx * float(x) + ny * float(y) for x, y in self.corners)
+    @property
+    def rounded_hull(self) -> tuple[np.ndarray, float]:
+        return self.corners.copy(), 0.0
 
     @property
     def interior_point(self) -> np.ndarray:
@@ -362,8 +390,9 @@ class Circle(Shape):
         p = np.asarray(points, dtype=float)
         return np.linalg.norm(p - np.asarray(self.center), axis=-1) - self.radius
 
-    def support_terms(self, nx, ny) -> tuple:
-        return (nx * self.center[0] + ny * self.center[1] + self.radius,)
+    @property
+    def rounded_hull(self) -> tuple[np.ndarray, float]:
+        return np.array([self.center], dtype=float), self.radius
 
     @property
     def interior_point(self) -> np.ndarray:

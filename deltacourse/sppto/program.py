@@ -14,8 +14,18 @@ block    shape               scale        what
 =======  ==================  ===========  ===================================================
 
 ``n_lines`` is ``n`` (one line per segment), ``n - 1`` (per interior node, ``avoid="nodes"``) or 0.
-Start and goal are parameters of the NLP, so every guess of one problem structure reuses the solver
-(:func:`_cached_nlp`). The constraints are scaled too: each momentum residual is divided by the impulse
+
+Everything a user moves is a *parameter* of the NLP (:func:`_parameters`): start and goal, the
+clearance, the two weights of (6.19) and each obstacle's :attr:`~deltacourse.planning.Shape.rounded_hull`
+(its corners, or a disc's centre, and a radius). So one built solver serves every problem of the same
+*structure* -- ``n``, the number of hull points of each obstacle, ``equal_steps``, ``step_ratio``,
+``avoid`` and IPOPT's options (:func:`_cached_nlp`): dragging an obstacle or a weight re-solves without
+building anything. The constraint and objective expressions go through CasADi's common-subexpression
+elimination before IPOPT's derivatives are formed: the discrete Lagrangian of an interval appears in the
+DEL equations of both its end nodes, and the inverse kinematics of a midpoint in the Lagrangian and in
+the force, so that the Hessian has about 2.5 times fewer operations.
+
+The constraints are scaled too: each momentum residual is divided by the impulse
 ``0.01 s * tau_max / L_A``, obstacle margins are in cm, the step-ratio bounds in units of 0.01 s.
 """
 
@@ -31,13 +41,22 @@ import numpy as np
 
 from ..dmoc import DEFAULT_IPOPT_OPTIONS, _ipopt_options
 from ..nlp import Variables
+from ..planning import hull_support_terms
 from ..robot import DeltaRobot
 from .guesses import _init_lines
 from .model import _box_reachable, _force_function, _reach_ratio, cartesian_mechanics
 from .problem import SPPTOGuess, SPPTOProblem
 
-#: IPOPT settings of :func:`sppto` unless overridden by ``ipopt_options``
-DEFAULT_SPPTO_IPOPT_OPTIONS: dict = {**DEFAULT_IPOPT_OPTIONS, "tol": 1e-8, "acceptable_tol": 1e-6, "max_iter": 3000}
+#: IPOPT settings of :func:`sppto` unless overridden by ``ipopt_options``. The bound multipliers start at
+#: ``mu / slack`` ("mu-based") rather than at 1: from the thesis' initial sets, whose steps are tens of times
+#: too long, IPOPT then needs about 50 iterations instead of up to 600 (measured in ``benchmarks/sppto.py``).
+DEFAULT_SPPTO_IPOPT_OPTIONS: dict = {
+    **DEFAULT_IPOPT_OPTIONS,
+    "tol": 1e-8,
+    "acceptable_tol": 1e-6,
+    "max_iter": 3000,
+    "bound_mult_init_method": "mu-based",
+}
 
 _P_SCALE = 0.1  # m: unit of the node and line-offset variables
 _H_REF = 0.01  # s: unit of the time-step variables
@@ -45,8 +64,39 @@ _MARGIN_SCALE = 0.01  # m: unit of the obstacle-margin constraints
 _LEN_EPS = 1e-4  # m: smoothing of |P_{k+1} - P_k|
 _REACH_EPS = 1e-3  # margin of the reachability constraint |K| / sqrt(a^2 + b^2) <= 1 - eps
 
-#: the NLP's parameters: start and goal, so that one built solver serves every pair of end points
-_PARAMETERS = Variables.of(start=(3, 1), goal=(3, 1))
+
+# ============================================================================ the parameters
+def _structure(problem: SPPTOProblem) -> tuple[int, ...]:
+    """The number of hull points of each obstacle the program avoids (none with ``avoid="none"``)."""
+    if problem.avoid == "none":
+        return ()
+    return tuple(len(o.rounded_hull[0]) for o in problem.obstacles)
+
+
+def _parameters(structure: tuple[int, ...]) -> Variables:
+    """The NLP's parameters: start, goal, clearance, the weights of (6.19) and each obstacle's hull.
+
+    Obstacle ``j`` is ``hull_j`` (its ``m_j`` hull points as columns) and ``radius_j``.
+    """
+    hulls = {}
+    for j, m in enumerate(structure):
+        hulls[f"hull_{j}"] = (2, m)
+        hulls[f"radius_{j}"] = (1, 1)
+    return Variables.of(start=(3, 1), goal=(3, 1), clearance=(1, 1), weights=(2, 1), **hulls)
+
+
+def _parameter_values(problem: SPPTOProblem) -> np.ndarray:
+    """The parameter vector of ``problem`` (layout :func:`_parameters`)."""
+    values = {
+        "start": problem.start,
+        "goal": problem.goal,
+        "clearance": problem.clearance,
+        "weights": (problem.weight_length, problem.weight_time),
+    }
+    for j, _ in enumerate(_structure(problem)):
+        points, radius = problem.obstacles[j].rounded_hull
+        values[f"hull_{j}"], values[f"radius_{j}"] = points.T, radius
+    return _parameters(_structure(problem)).pack(values)
 
 
 # ============================================================================ the unknowns
@@ -88,38 +138,40 @@ class SPPTONLP:
 def _build(
     robot: DeltaRobot,
     n: int,
-    obstacles: tuple,
-    clearance: float,
-    weight_length: float,
-    weight_time: float,
+    structure: tuple[int, ...],
     equal_steps: bool,
     step_ratio: float | None,
     avoid: str,
     opts: tuple,
 ) -> SPPTONLP:
-    """The SPPTO NLP for one problem structure; start and goal are its parameters (:data:`_PARAMETERS`).
+    """The SPPTO NLP for one problem structure, the rest its parameters (:func:`_parameters`).
 
-    Constraints in this order: the forced DEL equations and the boundary conditions for rest
-    (6.8)-(6.12), the reachability margin (only where the box is not entirely reachable), the
-    separating lines (6.13)-(6.14), the step ratio. Objective (6.19).
+    ``structure`` holds the number of hull points of each obstacle (:func:`_structure`). Constraints in
+    this order: the forced DEL equations and the boundary conditions for rest (6.8)-(6.12), the
+    reachability margin (only where the box is not entirely reachable), the separating lines
+    (6.13)-(6.14), the step ratio. Objective (6.19).
     """
-    no = len(obstacles) if avoid != "none" else 0
-    variables = _variables(robot, n, no, equal_steps, avoid)
+    variables = _variables(robot, n, len(structure), equal_steps, avoid)
     x, v = variables.symbols()
-    par, ends = _PARAMETERS.symbols()
-    Q = ca.horzcat(ends["start"], v["p"], ends["goal"])  # all nodes, 3 x (n+1)
+    par, given = _parameters(structure).symbols()
+    Q = ca.horzcat(given["start"], v["p"], given["goal"])  # all nodes, 3 x (n+1)
     H = ca.repmat(v["h"], 1, n) if equal_steps else v["h"]
     groups = [_dynamics(robot, Q, v["tau"], H), *_reachability(robot, Q)]
-    for j, o in enumerate(obstacles[:no]):
-        groups += _separating_lines(o, Q, v["phi"][j, :], v["d"][j, :], clearance, avoid)
+    for j, _ in enumerate(structure):
+        hull = given[f"hull_{j}"]
+        points = [(hull[0, i], hull[1, i]) for i in range(hull.shape[1])]
+        obstacle = (points, given[f"radius_{j}"])
+        groups += _separating_lines(obstacle, Q, v["phi"][j, :], v["d"][j, :], given["clearance"], avoid)
     if not equal_steps and step_ratio is not None:
         groups += _step_ratio(H, step_ratio)
     d = Q[:, 1:] - Q[:, :-1]
-    f = weight_length * ca.sum2(ca.sqrt(ca.sum1(d**2) + _LEN_EPS**2)) + weight_time * ca.sum2(H)
+    w = given["weights"]
+    f = w[0] * ca.sum2(ca.sqrt(ca.sum1(d**2) + _LEN_EPS**2)) + w[1] * ca.sum2(H)
     g, lbg, ubg = zip(*groups)
     options = _ipopt_options({**DEFAULT_SPPTO_IPOPT_OPTIONS, **dict(opts)})
     t0 = time.perf_counter()
-    solver = ca.nlpsol("sppto", "ipopt", {"x": x, "f": f, "g": ca.vertcat(*g), "p": par}, options)
+    program = {"x": x, "f": ca.cse(f), "g": ca.cse(ca.vertcat(*g)), "p": par}
+    solver = ca.nlpsol("sppto", "ipopt", program, options)
     return SPPTONLP(solver, variables, np.concatenate(lbg), np.concatenate(ubg), time.perf_counter() - t0)
 
 
@@ -143,16 +195,19 @@ def _reachability(robot: DeltaRobot, Q) -> list[tuple]:
     return [(ca.vec(rr(Q[:, 1:-1])), np.zeros(3 * (n - 1)), np.full(3 * (n - 1), (1 - _REACH_EPS) ** 2))]
 
 
-def _separating_lines(obstacle, Q, phi, d, clearance: float, avoid: str) -> list[tuple]:
+def _separating_lines(obstacle: tuple, Q, phi, d, clearance, avoid: str) -> list[tuple]:
     """One obstacle's lines ``n . x = d``, ``n = (cos phi, sin phi)`` (6.13)-(6.14), as ``g >= 0`` in cm.
 
     Both ends of each segment (or each interior node) at least ``clearance`` on the side ``n``
-    points to, the obstacle on the other: ``n . x <= d`` for all its points, via its support terms.
+    points to, the obstacle on the other: ``n . x <= d`` for all its points, that is ``d >= n . p_j + r``
+    for each point ``p_j`` of its rounded hull ``obstacle = (points, r)`` (its support terms,
+    :func:`deltacourse.planning.hull_support_terms`).
     """
+    points, radius = obstacle
     a = ca.vertcat(ca.cos(phi), ca.sin(phi))  # 2 x n_lines
     ends = (Q[:2, :-1], Q[:2, 1:]) if avoid == "segments" else (Q[:2, 1:-1],)
     margins = [ca.sum1(a * e) - d - clearance for e in ends]
-    margins += [d - term for term in obstacle.support_terms(a[0, :], a[1, :])]
+    margins += [d - term for term in hull_support_terms(a[0, :], a[1, :], points, radius)]
     k = phi.shape[1]
     return [(ca.vec(m / _MARGIN_SCALE), np.zeros(k), np.full(k, np.inf)) for m in margins]
 
@@ -194,21 +249,12 @@ _NLP_CACHE = _NLPCache(24)
 
 
 def _cached_nlp(problem: SPPTOProblem, n: int) -> tuple[SPPTONLP, bool]:
-    """The program of ``problem`` on ``n`` intervals, and whether it was built now (False: from the cache).
+    """The program of ``problem``'s structure on ``n`` intervals, and whether it was built now (False: from
+    the cache).
 
     Options that cannot be hashed (e.g. a list value) build a new program every time.
     """
-    args = (
-        problem.robot,
-        n,
-        problem.obstacles,
-        problem.clearance,
-        problem.weight_length,
-        problem.weight_time,
-        problem.equal_steps,
-        problem.step_ratio,
-        problem.avoid,
-    )
+    args = (problem.robot, n, _structure(problem), problem.equal_steps, problem.step_ratio, problem.avoid)
     opts = _hashable_options(problem.ipopt_options)
     if opts is None:
         return _build(*args, tuple(problem.ipopt_options.items())), True
@@ -273,7 +319,7 @@ def _run_ipopt(nlp: SPPTONLP, problem: SPPTOProblem, guess: SPPTOGuess) -> _Run:
             ubx=ubx,
             lbg=nlp.lbg,
             ubg=nlp.ubg,
-            p=_PARAMETERS.pack({"start": problem.start, "goal": problem.goal}),
+            p=_parameter_values(problem),
         )
         xs = np.array(res["x"]).ravel()
         stats = nlp.solver.stats()

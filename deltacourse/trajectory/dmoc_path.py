@@ -25,6 +25,13 @@ from .result import Trajectory, assemble_trajectory, check_count
 
 __all__ = ["dmoc"]
 
+#: IPOPT settings of the free-node DMOC besides :data:`deltacourse.dmoc.DEFAULT_IPOPT_OPTIONS`: the Hessian
+#: of the Lagrangian approximated by L-BFGS. The exact Hessian of the DEL equations holds third derivatives
+#: of the forward kinematics; on the thesis' paths it costs several times more per iteration than the few
+#: iterations it saves, and both reach the same optimum (``benchmarks/interactive.py``). The bound multipliers
+#: start at ``mu / slack``, as in SPPTO.
+FREE_NODES_IPOPT_OPTIONS: dict = {"hessian_approximation": "limited-memory", "bound_mult_init_method": "mu-based"}
+
 
 def dmoc(
     robot: DeltaRobot, path, n: int = 50, tau_max=None, warm_start: bool = True, nodes: str = "free", **kw
@@ -88,17 +95,20 @@ def dmoc(
         raise ValueError(f"nodes must be 'free' or 'fixed', got {nodes!r}")
     jp = as_joint_path(robot, path)
     tmin, tmax = torque_limits(robot, tau_max)
-    PathDynamics.on_grid(robot, jp, max(100, n) * 10, tau_max)  # raises if the limits cannot hold the robot
+    grid = max(100, n) * 10  # the limits must hold the robot on this grid (PathDynamics raises otherwise)
     if nodes == "free":
         wrong = sorted(set(kw) - {"equal_steps", "max_rounds", "ipopt_options"})
         if wrong:
             raise ValueError(f"dmoc(nodes='free') takes no {', '.join(wrong)}")
-        if warm_start and "timing" not in kw:
-            ref = phase_plane(robot, jp, n=max(1000, 10 * n), tau_max=tmax)
+        if warm_start:
+            ref = phase_plane(robot, jp, n=grid, tau_max=tmax)  # on the grid of the check
             kw["timing"] = (ref.t, ref.s)
+        else:
+            PathDynamics.on_grid(robot, jp, grid, tmax)
         sol = _solve_free(robot, jp, n, tau_max=tmax, **kw)
         s = np.asarray(sol.s, dtype=float)
     else:
+        PathDynamics.on_grid(robot, jp, grid, tmax)
         s = np.linspace(0.0, jp.length, n + 1)
         if warm_start and "h_guess" not in kw:
             kw["h_guess"] = np.diff(phase_plane(robot, jp, n=n, tau_max=tmax).t)
@@ -300,9 +310,9 @@ def _solve_free(
     n = int(n)
     tmax = _limit_vector(robot.tau_max if tau_max is None else tau_max, 3, "tau_max")
     length = float(joint_path.length)
-    sf = np.linspace(0.0, length, 1001)
-    qf, dqf, ddqf = _joint_path_values(joint_path, sf)
     if timing is None:
+        sf = np.linspace(0.0, length, 1001)
+        qf, dqf, ddqf = _joint_path_values(joint_path, sf)
         hf = _reachability_steps(PathDynamics.from_values(robot, sf, qf, dqf, ddqf, (-tmax, tmax), hold=False))
         tf = np.concatenate([[0.0], np.cumsum(hf)])
     else:
@@ -323,5 +333,5 @@ def _solve_free(
         tf[-1] / n,
         equal_steps=equal_steps,
         max_rounds=max_rounds,
-        ipopt_options=ipopt_options,
+        ipopt_options={**FREE_NODES_IPOPT_OPTIONS, **(ipopt_options or {})},
     )
