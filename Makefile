@@ -20,6 +20,7 @@ help:
 	@echo "make lab     JupyterLab on the notebooks"
 	@echo "make book-student / make student-notebooks   the students' edition, without solutions"
 	@echo "make browser-test   the built book in headless Chromium, offline"
+	@echo "make vendor  refresh the book's committed JavaScript from its pinned npm packages (needs npm)"
 	@echo "make clean   remove the build and the virtual environment"
 
 $(STAMP): pyproject.toml constraints.txt
@@ -28,27 +29,29 @@ $(STAMP): pyproject.toml constraints.txt
 	$(PY) tools/kernelspec.py >/dev/null
 	touch $(STAMP)
 
-# the JavaScript the built book serves itself (MathJax, RequireJS, the widgets' HTML manager)
-VENDOR := book/_vendor/node_modules/.installed
-$(VENDOR): book/_vendor/package.json book/_vendor/package-lock.json
+# the JavaScript the built book serves itself (MathJax, RequireJS, the widgets' HTML manager) is committed in
+# book/_vendor/assets; a maintainer refreshes it (needs npm) from the packages pinned in book/_vendor/package.json
+NPM_STAMP := book/_vendor/node_modules/.installed
+$(NPM_STAMP): book/_vendor/package.json book/_vendor/package-lock.json
 	cd book/_vendor && npm ci --no-audit --no-fund --ignore-scripts --loglevel=error
-	touch $(VENDOR)
+	touch $(NPM_STAMP)
 
-vendor: $(VENDOR)
+vendor: $(STAMP) $(NPM_STAMP)
+	$(PY) tools/vendor.py
 
-install: $(STAMP) $(VENDOR)
+install: $(STAMP)
 
 # while the book is built, interactive studies precompute their panes (deltacourse/explorer.py)
 STATIC := DELTACOURSE_STATIC_WIDGETS=1
 
 # a page is rebuilt when its notebook changed, or (tools/stale.py) when a package module it uses did
-book: $(STAMP) $(VENDOR)
+book: $(STAMP)
 	@$(PY) tools/stale.py
 	$(STATIC) $(BIN)/jupyter-book build . $(JB_FLAGS)
 	@$(MAKE) --no-print-directory no-strays
 
 # the build with warnings as errors, as CI runs it
-book-strict: $(STAMP) $(VENDOR)
+book-strict: $(STAMP)
 	@$(PY) tools/stale.py
 	$(STATIC) $(BIN)/jupyter-book build . -W -n --keep-going
 	@$(MAKE) --no-print-directory no-strays
@@ -78,7 +81,7 @@ browser-test: $(STAMP)
 student-notebooks: $(STAMP)
 	$(PY) tools/editions.py notebooks --out student/notebooks
 
-book-student: $(STAMP) $(VENDOR)
+book-student: $(STAMP)
 	$(PY) tools/editions.py book --out _build/student-src
 	$(STATIC) $(BIN)/jupyter-book build _build/student-src $(JB_FLAGS)
 	@echo "student edition: _build/student-src/_build/html/index.html"

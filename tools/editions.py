@@ -118,10 +118,9 @@ def write_student_book_source(out: Path) -> Path:
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
+    # with the committed JavaScript of book/_vendor/assets, which book/_ext/offline_assets.py serves
+    # (npm's node_modules is needed only to refresh it)
     shutil.copytree(ROOT / "book", out / "book", ignore=shutil.ignore_patterns("node_modules"))
-    modules = ROOT / "book" / "_vendor" / "node_modules"
-    if modules.exists():
-        (out / "book" / "_vendor" / "node_modules").symlink_to(modules, target_is_directory=True)
     shutil.copy2(ROOT / "_toc.yml", out / "_toc.yml")
     config = (ROOT / "_config.yml").read_text()
     config = config.replace('title: "', 'title: "(Student edition) ', 1)

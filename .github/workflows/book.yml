@@ -26,16 +26,16 @@ jobs:
       - run: make unit PYTHON=python
 
   ci:
-    # Debian, as on the course's own machines: its chromium for the browser test, its npm for the
-    # pinned JavaScript of book/_vendor
+    # Debian, as on the course's own machines: its chromium for the browser test (the book's JavaScript
+    # is committed in book/_vendor/assets, so no npm)
     needs: unit-tests
     runs-on: ubuntu-latest
     container: python:3.11-bookworm
     timeout-minutes: 90
     steps:
       - uses: actions/checkout@v4
-      - name: chromium and npm
-        run: apt-get update -qq && apt-get install -y -qq chromium npm
+      - name: chromium
+        run: apt-get update -qq && apt-get install -y -qq chromium
       - name: .ci/run
         run: CI=true bash .ci/run
       - uses: actions/upload-pages-artifact@v3
