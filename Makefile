@@ -44,24 +44,27 @@ install: $(STAMP)
 # while the book is built, interactive studies precompute their panes (deltacourse/explorer.py)
 STATIC := DELTACOURSE_STATIC_WIDGETS=1
 
+# jupyter-book with Sphinx reading in parallel: the notebooks execute two at a time on two cores (tools/jb.py)
+JB := $(PY) tools/jb.py
+
 # a page is rebuilt when its notebook changed, or (tools/stale.py) when a package module it uses did
 book: $(STAMP)
 	@$(PY) tools/stale.py
-	$(STATIC) $(BIN)/jupyter-book build . $(JB_FLAGS)
+	$(STATIC) $(JB) build . $(JB_FLAGS)
 	@$(MAKE) --no-print-directory no-strays
 
 # the build with warnings as errors, as CI runs it
 book-strict: $(STAMP)
 	@$(PY) tools/stale.py
-	$(STATIC) $(BIN)/jupyter-book build . -W -n --keep-going
+	$(STATIC) $(JB) build . -W -n --keep-going
 	@$(MAKE) --no-print-directory no-strays
 
 # both cores: unit tests spread over two workers, notebooks two at a time (each one whole in one worker)
 XDIST := -n 2 --dist loadfile
 
+# one pytest run for the unit tests, the doctests and the notebooks, so that neither core idles between them
 test: $(STAMP)
-	$(PY) -m pytest $(XDIST) tests deltacourse tools
-	$(PY) -m pytest $(XDIST) --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
+	$(PY) -m pytest $(XDIST) --nbval-lax --nbval-current-env -p no:cacheprovider tests deltacourse tools notebooks
 	@$(MAKE) --no-print-directory no-strays
 
 unit: $(STAMP)
@@ -83,7 +86,7 @@ student-notebooks: $(STAMP)
 
 book-student: $(STAMP)
 	$(PY) tools/editions.py book --out _build/student-src
-	$(STATIC) $(BIN)/jupyter-book build _build/student-src $(JB_FLAGS)
+	$(STATIC) $(JB) build _build/student-src $(JB_FLAGS)
 	@echo "student edition: _build/student-src/_build/html/index.html"
 	@$(MAKE) --no-print-directory no-strays
 

@@ -51,6 +51,7 @@ sphinx:
     - sphinx_exercise
   local_extensions:
     offline_assets: book/_ext
+    parallel_read: book/_ext
   config:
     # everything a page loads comes with the book (book/_ext/offline_assets.py)
     mathjax_path: vendor/mathjax/tex-mml-chtml.js
