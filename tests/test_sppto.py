@@ -353,3 +353,18 @@ def test_one_built_program_serves_moved_obstacles_weights_and_clearance(robot, s
     wide = sppto(robot, start, goal, obstacles, n=6, clearance=0.003, warm_start=base)
     assert wide.converged and wide.build_time == 0.0
     assert wide.min_distance >= 0.003 - 1e-7 and base.min_distance < 0.003
+
+
+def test_one_built_program_serves_a_moved_and_a_grown_disc(robot, sppto_example):
+    """A disc's centre and radius are parameters too: the re-solve builds nothing and the path, which the
+    length weight pulls onto the obstacle, touches the new disc (the old path cuts it)."""
+    start, goal, (disc,) = sppto_example(2)
+    base = sppto(robot, start, goal, [disc], n=6)
+    assert base.converged
+    (x, y), r = disc.center, disc.radius
+    for new in (Circle((x - 0.005, y + 0.005), r), Circle((x, y), r + 0.005)):  # towards the path; larger
+        assert not is_collision_free(base.points[:, :2], [new])
+        sol = sppto(robot, start, goal, [new], n=6, warm_start=base)
+        assert sol.converged and sol.build_time == 0.0
+        assert is_collision_free(sol.points[:, :2], [new])
+        assert abs(float(new.segment_distance(sol.points[:-1, :2], sol.points[1:, :2]).min())) < 1e-6
