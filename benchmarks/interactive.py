@@ -29,13 +29,13 @@ Run:  python benchmarks/interactive.py [--repeat 3]
 from __future__ import annotations
 
 import argparse
-import time
 
 from toppra_reference import toppra_solver  # the same directory
 
 from deltacourse import DeltaRobot, examples
 from deltacourse import planning as pl
 from deltacourse.sppto import _NLP_CACHE, continuation, multi_start, sppto, thesis_guesses
+from deltacourse.timing import best_of
 from deltacourse.trajectory import dmoc, phase_plane
 
 #: the targets, s, on the machine where toppra took TOPPRA_REFERENCE_S (2 cores); a row meets its target when
@@ -50,16 +50,6 @@ TARGETS = {
     "DMOC n=200": 0.5,
 }
 TOPPRA_REFERENCE_S = 0.043
-
-
-def best_of(repeat: int, fn):
-    """``(result, best wall time)`` of ``repeat`` calls of ``fn()``."""
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return out, best
 
 
 def moved(obstacle, dx: float):
@@ -77,26 +67,26 @@ def sppto_rows(robot, k: int, repeat: int, row) -> None:
     """The SPPTO rows of the thesis' example ``k`` (see the module docstring)."""
     start, goal, obstacles = examples.sppto(k)
     _NLP_CACHE.clear()
-    first, wall = best_of(1, lambda: sppto(robot, start, goal, obstacles, n=10))
+    first, wall = best_of(lambda: sppto(robot, start, goal, obstacles, n=10), 1)
     row(f"Ex. {k} SPPTO build + first solve", None, wall, f"build {1e3 * first.build_time:.0f} ms")
-    cold, wall = best_of(repeat, lambda: sppto(robot, start, goal, obstacles, n=10))
+    cold, wall = best_of(lambda: sppto(robot, start, goal, obstacles, n=10), repeat)
     row(f"Ex. {k} SPPTO cold (program built)", "SPPTO cold", wall, sol_text(cold))
     shifted = [moved(o, 0.005) for o in obstacles]
-    warm, wall = best_of(repeat, lambda: sppto(robot, start, goal, shifted, n=10, warm_start=cold))
+    warm, wall = best_of(lambda: sppto(robot, start, goal, shifted, n=10, warm_start=cold), repeat)
     row(f"Ex. {k} SPPTO warm, obstacle +5 mm", "SPPTO warm", wall, sol_text(warm) + f", build {warm.build_time:g} s")
     heavy, wall = best_of(
         repeat, lambda: sppto(robot, start, goal, obstacles, n=10, weight_length=2.0, warm_start=cold)
     )
     row(f"Ex. {k} SPPTO warm, weight_length 2", "SPPTO weight", wall, sol_text(heavy))
     guesses = thesis_guesses(k)
-    ms, wall = best_of(repeat, lambda: multi_start(robot, start, goal, obstacles, guesses, n=10, progress=False))
+    ms, wall = best_of(lambda: multi_start(robot, start, goal, obstacles, guesses, n=10, progress=False), repeat)
     its = "/".join(str(s.iterations) for s in ms.solutions)
     row(
         f"Ex. {k} SPPTO multi-start, 5 sets", "SPPTO multi-start", wall, f"{ms.message}, {its} it, J {ms.best.cost:.6f}"
     )
-    sols, wall = best_of(1, lambda: continuation(robot, start, goal, obstacles, ns=(10, 20, 40)))
+    sols, wall = best_of(lambda: continuation(robot, start, goal, obstacles, ns=(10, 20, 40)), 1)
     row(f"Ex. {k} SPPTO n=40, with builds", None, wall, sol_text(sols[-1]))
-    sols, wall = best_of(repeat, lambda: continuation(robot, start, goal, obstacles, ns=(10, 20, 40)))
+    sols, wall = best_of(lambda: continuation(robot, start, goal, obstacles, ns=(10, 20, 40)), repeat)
     row(f"Ex. {k} SPPTO n=40 by continuation", "SPPTO n=40", wall, sol_text(sols[-1]))
 
 
@@ -104,8 +94,8 @@ def main(repeat: int = 3) -> None:
     robot = DeltaRobot()
     jp = examples.spiral_path().joint_path(robot)
     toppra = toppra_solver(robot, jp)
-    (t_toppra, _, _), wall_toppra = best_of(max(repeat, 5), lambda: toppra(1000))
-    pp, wall_pp = best_of(max(repeat, 5), lambda: phase_plane(robot, jp, n=1000))
+    (t_toppra, _, _), wall_toppra = best_of(lambda: toppra(1000), max(repeat, 5))
+    pp, wall_pp = best_of(lambda: phase_plane(robot, jp, n=1000), max(repeat, 5))
     print("references, spiral of chapter 5, n = 1000 (best of 5):")
     print(f"  toppra, vectorized coefficients  {1e3 * wall_toppra:7.1f} ms   traversal time {t_toppra:.5f} s")
     print(
@@ -134,7 +124,7 @@ def main(repeat: int = 3) -> None:
     for name, path in (("spiral", examples.spiral_path()), ("helix", examples.path2())):
         jpath = path.joint_path(robot)
         for n in (50, 200):
-            tr, wall = best_of(repeat, lambda jpath=jpath, n=n: dmoc(robot, jpath, n=n))
+            tr, wall = best_of(lambda jpath=jpath, n=n: dmoc(robot, jpath, n=n), repeat)
             sol = tr.info["solution"]
             row(
                 f"DMOC along the {name}, n = {n}",
