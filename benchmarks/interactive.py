@@ -75,7 +75,7 @@ def sppto_rows(robot, k: int, repeat: int, row) -> None:
     warm, wall = best_of(lambda: sppto(robot, start, goal, shifted, n=10, warm_start=cold), repeat)
     row(f"Ex. {k} SPPTO warm, obstacle +5 mm", "SPPTO warm", wall, sol_text(warm) + f", build {warm.build_time:g} s")
     heavy, wall = best_of(
-        repeat, lambda: sppto(robot, start, goal, obstacles, n=10, weight_length=2.0, warm_start=cold)
+        lambda: sppto(robot, start, goal, obstacles, n=10, weight_length=2.0, warm_start=cold), repeat
     )
     row(f"Ex. {k} SPPTO warm, weight_length 2", "SPPTO weight", wall, sol_text(heavy))
     guesses = thesis_guesses(k)
