@@ -253,7 +253,7 @@ def _make_guess(
         raise ValueError(f"node {k} of the path guess {points[k].round(5).tolist()} lies outside the workspace box")
     h = _guess_steps(problem, points, h, n)
     tau = _guess_torques(problem.robot, points, tau, h, n)
-    return SPPTOGuess(_frozen(points), _frozen(tau), _frozen(h), label)
+    return SPPTOGuess(_frozen(points), _frozen(tau), _frozen(h), label, warm=warm_start is not None)
 
 
 def _field(warm_start, key: str):

@@ -122,12 +122,14 @@ def _options(opts) -> dict | None:
 
 @dataclass(frozen=True, eq=False)
 class SPPTOGuess:
-    """The initial guess a solve started from: nodes (n+1, 3), torques (n, 3), steps (n,) and a label."""
+    """The initial guess a solve started from: nodes (n+1, 3), torques (n, 3), steps (n,), a label, and
+    whether it is a warm start (a solution of a nearby problem)."""
 
     points: np.ndarray
     tau: np.ndarray
     h: np.ndarray
     label: str = ""
+    warm: bool = False
 
     @property
     def n(self) -> int:

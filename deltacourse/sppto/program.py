@@ -34,7 +34,8 @@ from __future__ import annotations
 import time
 from collections import OrderedDict
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
@@ -57,6 +58,11 @@ DEFAULT_SPPTO_IPOPT_OPTIONS: dict = {
     "max_iter": 3000,
     "bound_mult_init_method": "mu-based",
 }
+
+#: IPOPT's barrier parameter at the start of a warm-started solve (``warm_start=``, :func:`refine`), instead of
+#: IPOPT's 0.1: the previous solution lies near the end of the new problem's barrier path, and starting there
+#: about halves the iterations after an obstacle moved by a few millimetres (``benchmarks/interactive.py``)
+WARM_MU_INIT = 1e-5
 
 _P_SCALE = 0.1  # m: unit of the node and line-offset variables
 _H_REF = 0.01  # s: unit of the time-step variables
@@ -130,9 +136,19 @@ class SPPTONLP:
     lbg: np.ndarray
     ubg: np.ndarray
     build_time: float  # s, of ``ca.nlpsol``
+    options: dict = field(default_factory=dict, repr=False)  # the solver's, as for ``ca.nlpsol``
 
     def __getitem__(self, key: str):
         return getattr(self, key)
+
+    @cached_property
+    def warm_solver(self) -> ca.Function:
+        """The same program for a warm start: IPOPT's barrier parameter starts at :data:`WARM_MU_INIT`
+        (unless the options set ``mu_init``), the derivatives are those of :attr:`solver` (no new build)."""
+        options = {**self.options, "ipopt": {"mu_init": WARM_MU_INIT, **self.options.get("ipopt", {})}}
+        for option, name in (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f")):
+            options[option] = self.solver.get_function(name)
+        return ca.nlpsol("sppto_warm", "ipopt", self.solver.oracle(), options)
 
 
 def _build(
@@ -172,7 +188,7 @@ def _build(
     t0 = time.perf_counter()
     program = {"x": x, "f": ca.cse(f), "g": ca.cse(ca.vertcat(*g)), "p": par}
     solver = ca.nlpsol("sppto", "ipopt", program, options)
-    return SPPTONLP(solver, variables, np.concatenate(lbg), np.concatenate(ubg), time.perf_counter() - t0)
+    return SPPTONLP(solver, variables, np.concatenate(lbg), np.concatenate(ubg), time.perf_counter() - t0, options)
 
 
 def _dynamics(robot: DeltaRobot, Q, U, H) -> tuple:
@@ -311,9 +327,10 @@ class _Run:
 def _run_ipopt(nlp: SPPTONLP, problem: SPPTOProblem, guess: SPPTOGuess) -> _Run:
     """Solve from ``guess``; an evaluation error IPOPT cannot recover from returns the guess, not converged."""
     x0, lbx, ubx = _bounds_and_start(nlp.variables, problem, guess)
+    solver = nlp.warm_solver if guess.warm else nlp.solver
     t0 = time.perf_counter()
     try:
-        res = nlp.solver(
+        res = solver(
             x0=x0,
             lbx=lbx,
             ubx=ubx,
@@ -322,7 +339,7 @@ def _run_ipopt(nlp: SPPTONLP, problem: SPPTOProblem, guess: SPPTOGuess) -> _Run:
             p=_parameter_values(problem),
         )
         xs = np.array(res["x"]).ravel()
-        stats = nlp.solver.stats()
+        stats = solver.stats()
         status = str(stats.get("return_status", "unknown"))
         ok, iters = bool(stats.get("success", False)), int(stats.get("iter_count", -1))
     except RuntimeError as exc:

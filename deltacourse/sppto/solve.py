@@ -75,6 +75,8 @@ def sppto(
         Overrides :data:`DEFAULT_SPPTO_IPOPT_OPTIONS` (e.g. ``{"max_iter": 50}``).
     warm_start : SPPTOSolution or mapping with ``points``, ``tau``, ``h``, optional
         A complete guess (it takes precedence over ``tau0``, ``h0``, ``path0``); its shapes must fit ``n``.
+        IPOPT then starts its barrier parameter small (:data:`~deltacourse.sppto.program.WARM_MU_INIT`),
+        since the guess is the solution of a nearby problem.
     h_bounds : (float, float)
         Bounds of every time step, s.
     step_ratio : float or None
