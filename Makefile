@@ -11,7 +11,7 @@ DELTACOURSE_BUILD_ID := $(shell date +%s%N)
 endif
 export DELTACOURSE_BUILD_ID
 
-.PHONY: help install vendor no-strays book book-strict book-student student-notebooks browser-test test unit nbval lint lab clean lock benchmarks
+.PHONY: help install vendor no-strays book book-strict book-student student-notebooks assignments browser-test test unit nbval lint lab clean lock benchmarks
 
 help:
 	@echo "make book    build the HTML book (every notebook executed) into _build/html"
@@ -19,13 +19,14 @@ help:
 	@echo "make lint    ruff: lint and format check of the Python sources (config in pyproject.toml)"
 	@echo "make lab     JupyterLab on the notebooks"
 	@echo "make book-student / make student-notebooks   the students' edition, without solutions"
+	@echo "make assignments   graded assignments, one per chapter: an nbgrader course in _build/assignments"
 	@echo "make browser-test   the built book in headless Chromium, offline"
 	@echo "make vendor  refresh the book's committed JavaScript from its pinned npm packages (needs npm)"
 	@echo "make clean   remove the build and the virtual environment"
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[book,test,lab]"
+	$(PY) -m pip install --quiet --disable-pip-version-check -c constraints.txt -e ".[book,test,lab,grading]"
 	$(PY) tools/kernelspec.py >/dev/null
 	touch $(STAMP)
 
@@ -83,6 +84,10 @@ browser-test: $(STAMP)
 # the lecturer's edition is `make book`; these two leave the solutions out
 student-notebooks: $(STAMP)
 	$(PY) tools/editions.py notebooks --out student/notebooks
+
+# an nbgrader course folder: nbgrader_config.py and source/chN, one assignment per chapter (book/lecturers.md)
+assignments: $(STAMP)
+	$(PY) tools/assignments.py --out _build/assignments
 
 book-student: $(STAMP)
 	$(PY) tools/editions.py book --out _build/student-src

@@ -66,4 +66,5 @@ parts:
     chapters:
       - file: book/package
       - file: book/glossary
+      - file: book/lecturers
       - file: book/bibliography

@@ -29,6 +29,7 @@ from deltacourse import exercises as ex
 from deltacourse import path_dynamics as pdyn
 from deltacourse import planning as pl
 from deltacourse import sppto as sp
+from deltacourse.kinematics import ik_symbolic
 from deltacourse.trajectory import dynprog
 
 PHI = np.deg2rad([0.0, 120.0, 240.0])
@@ -932,6 +933,47 @@ def test_checks_are_reproducible_and_seeded(check):
     assert check(wrong).message == check(wrong).message
     assert check(REFERENCE[check], seed=3).passed
     assert not check(wrong, seed=3).passed
+
+
+#: checks whose course solution uses the same package function as the package's answer (nothing to guard)
+UNGUARDED = {ex.check_min_distance}  # Shape.segment_distance: the solution takes the minimum over it
+
+
+@pytest.mark.parametrize("check", CHECKS, ids=_id)
+def test_while_graded_the_package_answer_earns_nothing(check):
+    """Inside runner.grading() the solution still passes; the package's own answer fails on every case."""
+    with ex.runner.grading():
+        right = check(REFERENCE[check])
+        assert right.passed and right.n_passed == right.n_cases, right.message
+        if check in PACKAGE and check not in UNGUARDED:
+            result = check(PACKAGE[check])
+            assert not result.passed and result.n_passed == 0
+            assert "the package's own answer to this exercise, which is not available while" in result.message
+    if check in PACKAGE:  # restored after the block: the self-check accepts it again
+        assert check(PACKAGE[check]).passed
+
+
+def test_grading_refuses_every_way_to_the_reference():
+    saved = dc.DeltaRobot.ik  # a reference taken before grading; ik_symbolic is imported by name
+    with ex.runner.grading():
+        for answer in (saved, lambda r, p: saved(r, p), lambda r, p: np.asarray(ik_symbolic(r, p)).ravel()):
+            assert "DeltaRobot.ik" in ex.check_ik(answer).message or "ik_symbolic" in ex.check_ik(answer).message
+        assert ex.check_fk(lambda r, theta: fk(r, r.ik(fk(r, theta)))).passed  # robot.ik is not fk's answer
+    assert np.allclose(dc.DeltaRobot().ik([0.0, 0.0, -0.4]), ik(dc.DeltaRobot(), [0.0, 0.0, -0.4]))
+
+
+@pytest.mark.parametrize(
+    "check, name, wrong",
+    [(c, name, fn) for c in CHECKS for name, fn, _ in WRONG[c]],
+    ids=[f"{c.__name__}-{name}" for c in CHECKS for name, _, _ in WRONG[c]],
+)
+def test_n_passed_counts_the_right_cases(check, name, wrong):
+    result = check(wrong)
+    m = re.search(r"(\d+) of (\d+) hidden cases are wrong", result.message)
+    n_wrong = int(m.group(1)) if m else result.n_cases  # a single case, or the function raised
+    assert result.n_passed == result.n_cases - n_wrong
+    right = check(REFERENCE[check])
+    assert right.n_passed == right.n_cases
 
 
 def test_passed_check_does_not_raise():

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..robot import UnreachableError
+from ..kinematics import ik_symbolic
+from ..robot import DeltaRobot, UnreachableError
 from .runner import (
     _DEFAULT_ROBOT,
     CheckResult,
@@ -77,6 +78,7 @@ def check_home_height(home_height, *, seed: int = 0, raise_on_failure: bool = Fa
         compare,
         what="the D4-500 and 7 robots of other lengths; tolerance 1e-10 m",
         raise_on_failure=raise_on_failure,
+        references=(DeltaRobot.home_z,),
     )
 
 
@@ -129,6 +131,7 @@ def check_lumped_masses(lumped_masses, *, seed: int = 0, raise_on_failure: bool 
         compare,
         what="the D4-500 and 9 robots with other masses, payloads and splits r; relative tolerance 1e-9",
         raise_on_failure=raise_on_failure,
+        references=(DeltaRobot.ib, DeltaRobot.m_nt, DeltaRobot.m_arm, DeltaRobot.r_gb),
     )
 
 
@@ -185,4 +188,5 @@ def check_axis_angle(axis_angle, *, seed: int = 0, raise_on_failure: bool = Fals
         compare,
         what="heights on the axis for the D4-500 and 2 other robots; tolerance 1e-8 rad",
         raise_on_failure=raise_on_failure,
+        references=(DeltaRobot.ik, ik_symbolic),
     )

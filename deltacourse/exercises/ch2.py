@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kinematics import ik_coefficients, ik_roots
+from ..kinematics import fk_symbolic, ik_coefficients, ik_roots, ik_symbolic
 from ..robot import DeltaRobot
 from .runner import CheckResult, _Case, _close, _compare_arrays, _fmt, _robot_label, _run, _states, _wrap
 
@@ -80,6 +80,7 @@ def check_ik(ik, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResul
         compare,
         what="random reachable points of the D4-500 and of another robot; tolerance 1e-9 rad",
         raise_on_failure=raise_on_failure,
+        references=(DeltaRobot.ik, ik_symbolic),
     )
 
 
@@ -137,6 +138,7 @@ def check_fk(fk, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResul
         compare,
         what="motor angles of random reachable points of the D4-500 and of another robot; tolerance 1e-9 m",
         raise_on_failure=raise_on_failure,
+        references=(DeltaRobot.fk, fk_symbolic),
     )
 
 
@@ -189,4 +191,5 @@ def check_jacobian(jacobian, *, seed: int = 0, raise_on_failure: bool = False) -
         compare,
         what="random reachable configurations of the D4-500 and of another robot; tolerance 1e-6 of the largest entry",
         raise_on_failure=raise_on_failure,
+        references=(DeltaRobot.jacobian, DeltaRobot.constraint_matrices, DeltaRobot.kinematics_state),
     )

@@ -92,6 +92,7 @@ def check_gravity_vector(gravity_torques, *, seed: int = 0, raise_on_failure: bo
         compare,
         what="random configurations of the D4-500 and of a robot with a payload; tolerance 1e-9 N m + 1e-9 relative",
         raise_on_failure=raise_on_failure,
+        references=(dyn.gravity_vector, dyn.inverse_dynamics, dyn.inverse_dynamics_lagrangian),
     )
 
 
@@ -148,6 +149,7 @@ def check_mass_matrix(mass_matrix, *, seed: int = 0, raise_on_failure: bool = Fa
         compare,
         what="random configurations of the D4-500 and of another robot; tolerance 1e-9 of the largest entry",
         raise_on_failure=raise_on_failure,
+        references=(dyn.mass_matrix,),
     )
 
 
@@ -214,4 +216,5 @@ def check_energies(energies, *, seed: int = 0, raise_on_failure: bool = False) -
         compare,
         what="random states of the D4-500 and of another robot; tolerance 1e-9 J + 1e-9 relative",
         raise_on_failure=raise_on_failure,
+        references=(dyn.energies,),
     )

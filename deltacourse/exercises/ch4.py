@@ -96,6 +96,7 @@ def check_segment_rectangle(segment_hits_rectangle, *, seed: int = 0, raise_on_f
         compare,
         what="11 tricky and 320 random segments against 8 rectangles; exact agreement",
         raise_on_failure=raise_on_failure,
+        references=(Rectangle.intersects_segments,),
     )
 
 
@@ -209,6 +210,7 @@ def check_prm_edges(roadmap_edges, *, seed: int = 0, raise_on_failure: bool = Fa
         compare,
         what="4 scenes of random free nodes and obstacles with k = 1 to 6; the edge sets must be equal",
         raise_on_failure=raise_on_failure,
+        references=(_roadmap_from_nodes,),
     )
 
 
@@ -285,6 +287,7 @@ def check_roulette_selection(roulette_wheel, *, seed: int = 0, raise_on_failure:
         compare,
         what="7 populations with infeasible paths, 25 random numbers each; exact agreement",
         raise_on_failure=raise_on_failure,
+        references=(_roulette_reference,),
     )
 
 
@@ -436,6 +439,7 @@ def check_steer(steer, *, seed: int = 0, raise_on_failure: bool = False) -> Chec
         compare,
         what="5 tricky and 10 random nodes, samples and steps; tolerance 1e-12 m",
         raise_on_failure=raise_on_failure,
+        references=(_steer,),
     )
 
 
@@ -528,4 +532,5 @@ def check_rewire(rewire, *, seed: int = 0, raise_on_failure: bool = False) -> Ch
         compare,
         what="3 tricky and 8 random neighbourhoods; exact agreement",
         raise_on_failure=raise_on_failure,
+        references=(_rewire_mask,),
     )

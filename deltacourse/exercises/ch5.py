@@ -121,6 +121,7 @@ def check_vlc_point(vlc_point, *, seed: int = 0, raise_on_failure: bool = False)
         compare,
         what="24 random coefficient sets with mixed signs; relative tolerance 1e-6",
         raise_on_failure=raise_on_failure,
+        references=(_vlc_reference, vlc_squared),
     )
 
 
@@ -278,6 +279,7 @@ def check_double_integrator(rest_to_rest, *, seed: int = 0, raise_on_failure: bo
         compare,
         what="the example of the text and 11 random carriages; relative tolerance 1e-9",
         raise_on_failure=raise_on_failure,
+        references=(_rest_to_rest_reference,),
     )
 
 
@@ -455,6 +457,7 @@ def check_interval_forces(interval_forces, *, seed: int = 0, raise_on_failure: b
         compare,
         what="8 random carriages, nodes and steps; relative tolerance 1e-9",
         raise_on_failure=raise_on_failure,
+        references=(_interval_forces_reference, del_residuals),
     )
 
 
@@ -569,4 +572,5 @@ def check_interval_feasible_set(interval_feasible, *, seed: int = 0, raise_on_fa
         compare,
         what="40 random intervals and points (b_k, b_{k+1}); exact agreement",
         raise_on_failure=raise_on_failure,
+        references=(_feasible_reference, _interval_torques),
     )

@@ -103,6 +103,7 @@ def check_generalized_force(generalized_force, *, seed: int = 0, raise_on_failur
         what="random reachable points of the D4-500 and of another robot with random torques; "
         "tolerance 1e-6 of the largest entry",
         raise_on_failure=raise_on_failure,
+        references=(_generalized_force,),
     )
 
 
@@ -218,6 +219,7 @@ def check_unknown_count(unknown_count, *, seed: int = 0, raise_on_failure: bool 
         compare,
         what="the chapter's examples and random n = 2 to 60 with 0 to 4 rectangles; exact agreement",
         raise_on_failure=raise_on_failure,
+        references=(_sppto_counts_reference,),
     )
 
 
@@ -365,6 +367,7 @@ def check_separating_line(separates, *, seed: int = 0, raise_on_failure: bool = 
         compare,
         what="12 tricky lines with exact ties and 200 random lines near rectangles and discs; exact agreement",
         raise_on_failure=raise_on_failure,
+        references=(_line_margins,),
     )
 
 
@@ -476,4 +479,5 @@ def check_path_cost(path_cost, *, seed: int = 0, raise_on_failure: bool = False)
         compare,
         what="12 random polylines with free and common steps and various weights; relative tolerance 1e-9",
         raise_on_failure=raise_on_failure,
+        references=(_path_cost_reference,),
     )

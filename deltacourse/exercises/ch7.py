@@ -105,6 +105,7 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
         what="mass matrices of the D4-500 at random states, diagonal and full gains; "
         "tolerance 1e-9 N m + 1e-9 relative",
         raise_on_failure=raise_on_failure,
+        references=(_computed_torque_reference, ctl.commanded_acceleration),
     )
 
 
@@ -157,6 +158,7 @@ def check_gains(gains, *, seed: int = 0, raise_on_failure: bool = False) -> Chec
         compare,
         what="omega_n from 5 to 200 rad/s, zeta from 0.3 to 2; tolerance 1e-9 relative",
         raise_on_failure=raise_on_failure,
+        references=(ctl.gains,),
     )
 
 
@@ -212,4 +214,5 @@ def check_saturation_share(share, *, seed: int = 0, raise_on_failure: bool = Fal
         compare,
         what="random torques on unequal steps, one limit or one per motor; tolerance 1e-9",
         raise_on_failure=raise_on_failure,
+        references=(ctl.saturation_share,),
     )

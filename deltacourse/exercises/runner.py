@@ -8,7 +8,11 @@
   give the text "expected ..., got ..." of a wrong answer, with a hint where a typical mistake is
   recognised;
 * the hidden cases: random robots (``_random_robot``), well-conditioned reachable states
-  (``_states``) and random obstacles (``_random_obstacles``), all drawn from a seed.
+  (``_states``) and random obstacles (``_random_obstacles``), all drawn from a seed;
+* grading: inside :func:`grading` (the graded assignments, ``tools/assignments.py``) the package's own
+  answer to an exercise -- the functions a check passes to ``_run`` as its ``references`` -- raises
+  :class:`ReferenceUnavailableError` while the student's function runs, so handing back the package's
+  answer earns nothing; outside it (the self-checks) nothing changes.
 
 The chapter modules ``ch1`` ... ``ch7`` build their cases and reference answers on top of this.
 """
@@ -16,7 +20,10 @@ The chapter modules ``ch1`` ... ``ch7`` build their cases and reference answers 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import types
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, nullcontext
+from contextvars import ContextVar
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -25,7 +32,7 @@ import numpy as np
 from ..planning import Circle, Rectangle
 from ..robot import DeltaRobot, UnreachableError
 
-__all__ = ["CheckResult", "CheckFailure"]
+__all__ = ["CheckResult", "CheckFailure", "ReferenceUnavailableError", "grading"]
 
 
 # ====================================================================== the verdict
@@ -45,6 +52,9 @@ class CheckResult:
         ``"Check passed: ..."`` or ``"Not yet: ..."`` with the first wrong case.
     n_cases : int
         Number of hidden cases that were run.
+    n_passed : int
+        Number of hidden cases on which the function agreed with the reference (the graded
+        assignments give points in proportion to ``n_passed / n_cases``).
 
     ``str()``, ``repr()`` and the notebook display all show the message; ``bool(result)`` is
     ``result.passed``.
@@ -59,6 +69,7 @@ class CheckResult:
     passed: bool
     message: str
     n_cases: int = 0
+    n_passed: int = 0
 
     def __str__(self) -> str:
         return self.message
@@ -71,6 +82,92 @@ class CheckResult:
 
     def _repr_pretty_(self, printer, cycle) -> None:  # IPython's display
         printer.text(self.message)
+
+
+# ====================================================================== grading: the package's answers unavailable
+_GRADING: ContextVar[bool] = ContextVar("deltacourse_exercises_grading", default=False)
+
+
+class ReferenceUnavailableError(RuntimeError):
+    """Raised by the package's own answer to an exercise when the student's function calls it while graded.
+
+    ``reference`` names the function, e.g. ``"DeltaRobot.ik"``.
+    """
+
+    def __init__(self, reference: str):
+        self.reference = reference
+        super().__init__(
+            f"{reference} is the package's own answer to this exercise: it is not available while your "
+            "function is graded"
+        )
+
+
+@contextmanager
+def grading() -> Iterator[None]:
+    """Grade instead of self-check: the package's own answers are unavailable to the student's function.
+
+    Inside the block, while a check runs the student's function on a hidden case, every package function
+    that the check names as its reference (for ``check_ik``: ``DeltaRobot.ik`` and
+    ``kinematics.ik_symbolic``) raises :class:`ReferenceUnavailableError`, however the student's code
+    reaches it (a method, an imported name, a saved reference), so a function that hands back the package's
+    answer is wrong on every case. The check's own reference computations, before and after each call of
+    the student's function, are not affected; outside the block (the self-checks) nothing changes. The
+    graded assignments' test cells call the checks in this block (``tools/assignments.py``).
+
+    Examples
+    --------
+    >>> from deltacourse.exercises import check_ik
+    >>> print(check_ik(lambda robot, p: robot.ik(p)))                # doctest: +ELLIPSIS
+    Check passed: your function agrees with the reference on all 18 hidden cases ...
+    >>> with grading():
+    ...     print(check_ik(lambda robot, p: robot.ik(p)))            # doctest: +NORMALIZE_WHITESPACE
+    Not yet: your function called DeltaRobot.ik, the package's own answer to this exercise, which is not
+    available while your function is graded: compute the result yourself.
+    """
+    token = _GRADING.set(True)
+    try:
+        yield
+    finally:
+        _GRADING.reset(token)
+
+
+def _refused(*args, _dc_error, _dc_reference, **kwargs):
+    # the code that a reference runs while it is unavailable: only its own arguments, no globals (it runs
+    # with the globals of the function it stands in for), the two keyword-only ones from __kwdefaults__
+    raise _dc_error(_dc_reference)
+
+
+def _plain_function(reference) -> types.FunctionType:
+    """The Python function behind a reference: a function, a method or a property's getter."""
+    fn = reference.fget if isinstance(reference, property) else getattr(reference, "__func__", reference)
+    if not isinstance(fn, types.FunctionType) or fn.__closure__:
+        raise TypeError(f"{reference!r} is not a plain Python function, so it cannot be made unavailable")
+    return fn
+
+
+def _reference_name(fn: types.FunctionType) -> str:
+    """``DeltaRobot.ik`` for a method or property, ``deltacourse.dynamics.gravity_vector`` for a function."""
+    return fn.__qualname__ if "." in fn.__qualname__ else f"{fn.__module__}.{fn.__qualname__}"
+
+
+@contextmanager
+def _unavailable(references: tuple) -> Iterator[None]:
+    """While the block runs, calling any of ``references`` raises :class:`ReferenceUnavailableError`.
+
+    The functions' code is swapped (and restored in ``finally``), not their names, so that every way of
+    reaching them fails: ``robot.ik``, ``DeltaRobot.ik``, a bound method saved before, ``from ... import``.
+    """
+    swapped = []
+    try:
+        for fn in map(_plain_function, references):
+            swapped.append((fn, fn.__code__, fn.__kwdefaults__))
+            fn.__code__ = _refused.__code__
+            fn.__kwdefaults__ = {"_dc_error": ReferenceUnavailableError, "_dc_reference": _reference_name(fn)}
+        yield
+    finally:
+        for fn, code, kwdefaults in reversed(swapped):
+            fn.__code__ = code
+            fn.__kwdefaults__ = kwdefaults
 
 
 # ====================================================================== formatting
@@ -174,10 +271,10 @@ def _copy_args(args: tuple) -> tuple:
     return tuple(out)
 
 
-def _verdict(passed: bool, message: str, n: int, raise_on_failure: bool) -> CheckResult:
+def _verdict(passed: bool, message: str, n: int, raise_on_failure: bool, n_passed: int = 0) -> CheckResult:
     if not passed and raise_on_failure:
         raise CheckFailure(message)
-    return CheckResult(passed, message, n)
+    return CheckResult(passed, message, n, n_passed)
 
 
 def _run(
@@ -187,11 +284,15 @@ def _run(
     *,
     what: str,
     raise_on_failure: bool,
+    references: tuple = (),
 ) -> CheckResult:
     """Call ``fn`` on every case, compare, and word the verdict.
 
     ``compare(got, case)`` returns None if ``got`` is right, otherwise the text "expected ..., got ...".
     ``what`` describes the hidden cases and the tolerance for the message of a passed check.
+    ``references``: the package's own answers to the exercise (functions, methods, properties), which
+    are unavailable to ``fn`` inside :func:`grading`. Every case is run, so that ``n_passed`` counts the
+    right answers; the message names the first exception ``fn`` raised, or else the first wrong case.
     """
     n = len(cases)
     if not callable(fn):
@@ -203,40 +304,54 @@ def _run(
             raise_on_failure,
         )
     name = _fn_name(fn)
+    guard = (lambda: _unavailable(references)) if references and _GRADING.get() else nullcontext
     wrong: list[tuple[_Case, str]] = []
+    error = None  # the message for the first exception fn raised
+    n_passed = 0
     for case in cases:
+        args = _copy_args(case.args)
         try:
-            with np.errstate(all="ignore"):
-                got = fn(*_copy_args(case.args))
+            with np.errstate(all="ignore"), guard():
+                got = fn(*args)
         except NotImplementedError:
-            return _verdict(
-                False,
+            error = error or (
                 f"Not yet: {name} raised NotImplementedError for input {case.label}: "
-                "replace the `raise NotImplementedError` of the skeleton by your code.",
-                n,
-                raise_on_failure,
+                "replace the `raise NotImplementedError` of the skeleton by your code."
             )
+            continue
+        except ReferenceUnavailableError as exc:
+            error = error or (
+                f"Not yet: {name} called {exc.reference}, the package's own answer to this exercise, which is "
+                "not available while your function is graded: compute the result yourself."
+            )
+            continue
         except Exception as exc:  # noqa: BLE001 - report whatever the student's code raised
             text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
             text = text if len(text) <= 300 else text[:300] + " ..."
-            return _verdict(
-                False,
-                f"Not yet: for input {case.label}, {name} raised {type(exc).__name__}{': ' + text if text else ''}.",
-                n,
-                raise_on_failure,
+            error = error or (
+                f"Not yet: for input {case.label}, {name} raised {type(exc).__name__}{': ' + text if text else ''}."
             )
+            continue
         try:
             problem = compare(got, case)
         except Exception as exc:  # noqa: BLE001 - an answer so odd that it cannot be compared
             problem = f"got {_fmt(got)}, which the check cannot compare ({type(exc).__name__})"
         if problem:
             wrong.append((case, problem))
+        else:
+            n_passed += 1
+    if error:
+        return _verdict(False, error, n, raise_on_failure, n_passed)
     if wrong:
         case, problem = wrong[0]
         head = f"{len(wrong)} of {n} hidden cases are wrong. The first: " if n > 1 else ""
-        return _verdict(False, f"Not yet: {head}for input {case.label}, {problem}", n, raise_on_failure)
+        return _verdict(False, f"Not yet: {head}for input {case.label}, {problem}", n, raise_on_failure, n_passed)
     return _verdict(
-        True, f"Check passed: {name} agrees with the reference on all {n} hidden cases ({what}).", n, raise_on_failure
+        True,
+        f"Check passed: {name} agrees with the reference on all {n} hidden cases ({what}).",
+        n,
+        raise_on_failure,
+        n_passed,
     )
 
 
