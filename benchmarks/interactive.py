@@ -33,7 +33,6 @@ import argparse
 from toppra_reference import toppra_solver  # the same directory
 
 from deltacourse import DeltaRobot, examples
-from deltacourse import planning as pl
 from deltacourse.sppto import _NLP_CACHE, continuation, multi_start, sppto, thesis_guesses
 from deltacourse.timing import best_of
 from deltacourse.trajectory import dmoc, phase_plane
@@ -52,13 +51,6 @@ TARGETS = {
 TOPPRA_REFERENCE_S = 0.043
 
 
-def moved(obstacle, dx: float):
-    """The obstacle shifted by ``dx`` in x (a rectangle or a disc, the thesis' examples)."""
-    if isinstance(obstacle, pl.Circle):
-        return pl.Circle((obstacle.center[0] + dx, obstacle.center[1]), obstacle.radius)
-    return pl.Rectangle((obstacle.lower[0] + dx, obstacle.lower[1]), (obstacle.upper[0] + dx, obstacle.upper[1]))
-
-
 def sol_text(sol) -> str:
     return f"{sol.iterations:4d} it, J {sol.cost:.6f}, length {sol.length:.6f} m, time {sol.total_time:.6f} s"
 
@@ -71,7 +63,7 @@ def sppto_rows(robot, k: int, repeat: int, row) -> None:
     row(f"Ex. {k} SPPTO build + first solve", None, wall, f"build {1e3 * first.build_time:.0f} ms")
     cold, wall = best_of(lambda: sppto(robot, start, goal, obstacles, n=10), repeat)
     row(f"Ex. {k} SPPTO cold (program built)", "SPPTO cold", wall, sol_text(cold))
-    shifted = [moved(o, 0.005) for o in obstacles]
+    shifted = [o.shifted(0.005, 0.0) for o in obstacles]
     warm, wall = best_of(lambda: sppto(robot, start, goal, shifted, n=10, warm_start=cold), repeat)
     row(f"Ex. {k} SPPTO warm, obstacle +5 mm", "SPPTO warm", wall, sol_text(warm) + f", build {warm.build_time:g} s")
     heavy, wall = best_of(

@@ -333,7 +333,7 @@ def test_one_built_program_serves_moved_obstacles_weights_and_clearance(robot, s
     assert base.converged
     (sq,) = obstacles
     dx = -0.005  # towards the path, which passes the corner (0, 0.02)
-    moved = [pl.Rectangle((sq.lower[0] + dx, sq.lower[1]), (sq.upper[0] + dx, sq.upper[1]))]
+    moved = [sq.shifted(dx, 0.0)]
     assert not pl.is_collision_free(base.points[:, :2], moved)
     warm = sppto(robot, start, goal, moved, n=6, warm_start=base)
     cold = sppto(robot, start, goal, moved, n=6)
@@ -347,7 +347,7 @@ def test_one_built_program_serves_moved_obstacles_weights_and_clearance(robot, s
     again = sppto(robot, start, goal, obstacles, n=6, warm_start=base)
     assert again.cost == pytest.approx(base.cost, rel=1e-7) and again.iterations < base.iterations / 2
     # a four-cornered polygon has the rectangle's structure: the same program, the same solution
-    quad = [pl.Polygon([(x + dx, y) for x, y in sq.corners])]
+    quad = [pl.Polygon(sq.corners).shifted(dx, 0.0)]
     assert sppto(robot, start, goal, quad, n=6).cost == pytest.approx(cold.cost, rel=1e-9)
     # weights: a dearer metre gives a path no longer and a motion no faster
     heavy = sppto(robot, start, goal, obstacles, n=6, weight_length=2.0, warm_start=base)
@@ -367,7 +367,7 @@ def test_one_built_program_serves_a_moved_and_a_grown_disc(robot, sppto_example)
     base = sppto(robot, start, goal, [disc], n=6)
     assert base.converged
     (x, y), r = disc.center, disc.radius
-    for new in (Circle((x - 0.005, y + 0.005), r), Circle((x, y), r + 0.005)):  # towards the path; larger
+    for new in (disc.shifted(-0.005, 0.005), Circle((x, y), r + 0.005)):  # towards the path; larger
         assert not is_collision_free(base.points[:, :2], [new])
         sol = sppto(robot, start, goal, [new], n=6, warm_start=base)
         assert sol.converged and sol.build_time == 0.0

@@ -189,6 +189,16 @@ class Shape:
         """
         raise NotImplementedError
 
+    def shifted(self, dx: float, dy: float) -> Shape:
+        """The same shape moved by ``(dx, dy)`` m (an obstacle dragged in chapter 6).
+
+        >>> Rectangle((0, 0), (1, 1)).shifted(0.5, -1.0)
+        Rectangle(lower=(0.5, -1.0), upper=(1.5, 0.0))
+        >>> Circle((1.0, 0.0), 0.5).shifted(0.0, 2.0)
+        Circle(center=(1.0, 2.0), radius=0.5)
+        """
+        raise NotImplementedError
+
     def shrunk_for_fillet(self, r: float) -> Shape:
         """The obstacle a path must clear by ``delta + r`` so that rounding its corners with radius ``r``
         keeps the clearance ``delta``: a polygon stays as it is (the fillet cuts the corner of its
@@ -324,6 +334,10 @@ class Rectangle(_ConvexShape):
         object.__setattr__(self, "lower", (float(lo[0]), float(lo[1])))
         object.__setattr__(self, "upper", (float(hi[0]), float(hi[1])))
 
+    def shifted(self, dx: float, dy: float) -> Rectangle:
+        (x0, y0), (x1, y1) = self.lower, self.upper
+        return Rectangle((x0 + dx, y0 + dy), (x1 + dx, y1 + dy))
+
     @cached_property
     def corners(self) -> np.ndarray:
         (x0, y0), (x1, y1) = self.lower, self.upper
@@ -357,6 +371,9 @@ class Polygon(_ConvexShape):
         if not np.all(cross > 0):
             raise ValueError("Polygon must be strictly convex (no collinear or reflex vertices)")
         object.__setattr__(self, "vertices", tuple((float(x), float(y)) for x, y in v))
+
+    def shifted(self, dx: float, dy: float) -> Polygon:
+        return Polygon([(x + dx, y + dy) for x, y in self.vertices])
 
     @cached_property
     def corners(self) -> np.ndarray:
@@ -400,6 +417,9 @@ class Circle(Shape):
 
     def tangent_graph_features(self, clearance: float) -> tuple[list[np.ndarray], list[tuple[np.ndarray, float]]]:
         return [], [(np.asarray(self.center, dtype=float), self.radius + clearance)]
+
+    def shifted(self, dx: float, dy: float) -> Circle:
+        return Circle((self.center[0] + dx, self.center[1] + dy), self.radius)
 
     def shrunk_for_fillet(self, r: float) -> Circle:
         return Circle(self.center, self.radius - r) if self.radius > r else self
