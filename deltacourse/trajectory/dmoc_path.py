@@ -333,5 +333,13 @@ def _solve_free(
         tf[-1] / n,
         equal_steps=equal_steps,
         max_rounds=max_rounds,
-        ipopt_options={**FREE_NODES_IPOPT_OPTIONS, **(ipopt_options or {})},
+        ipopt_options=_with_free_node_defaults(ipopt_options),
     )
+
+
+def _with_free_node_defaults(ipopt_options):
+    """The user's IPOPT options over :data:`FREE_NODES_IPOPT_OPTIONS` (anything else is passed on, so that the
+    solver's own check words the error)."""
+    if ipopt_options is None:
+        return dict(FREE_NODES_IPOPT_OPTIONS)
+    return {**FREE_NODES_IPOPT_OPTIONS, **ipopt_options} if isinstance(ipopt_options, Mapping) else ipopt_options
