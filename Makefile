@@ -11,11 +11,11 @@ DELTACOURSE_BUILD_ID := $(shell date +%s%N)
 endif
 export DELTACOURSE_BUILD_ID
 
-.PHONY: help install vendor no-strays book book-strict book-student student-notebooks assignments browser-test test unit nbval lint lab clean lock benchmarks
+.PHONY: help install vendor no-strays book book-strict book-student student-notebooks assignments browser-test test unit notebooks lint lab clean lock benchmarks
 
 help:
 	@echo "make book    build the HTML book (every notebook executed) into _build/html"
-	@echo "make test    unit tests, doctests and every notebook (nbval)"
+	@echo "make test    unit tests, doctests and every notebook, cell by cell (tools/notebook_tests.py)"
 	@echo "make lint    ruff: lint and format check of the Python sources (config in pyproject.toml)"
 	@echo "make lab     JupyterLab on the notebooks"
 	@echo "make book-student / make student-notebooks   the students' edition, without solutions"
@@ -63,9 +63,10 @@ book-strict: $(STAMP)
 # both cores: unit tests spread over two workers, notebooks two at a time (each one whole in one worker)
 XDIST := -n 2 --dist loadfile
 
-# one pytest run for the unit tests, the doctests and the notebooks, so that neither core idles between them
+# one pytest run for the unit tests, the doctests and the notebooks, so that neither core idles between them;
+# the notebooks execute as the book executes them, and the next make book uses their outputs (tools/stale.py)
 test: $(STAMP)
-	$(PY) -m pytest $(XDIST) --nbval-lax --nbval-current-env -p no:cacheprovider tests deltacourse tools notebooks
+	$(PY) -m pytest $(XDIST) -p no:cacheprovider tests deltacourse tools notebooks
 	@$(MAKE) --no-print-directory no-strays
 
 unit: $(STAMP)
@@ -76,10 +77,10 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
-# the built book in headless Chromium (Debian's package, installed here when missing)
+# the built book in headless Chromium (Debian's package, installed here when missing), two browsers at a time
 browser-test: $(STAMP)
 	@command -v chromium >/dev/null || { apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
-	$(PY) -m pytest -p no:cacheprovider -o addopts="" tests/browser
+	$(PY) -m pytest -p no:cacheprovider -o addopts="" -n 2 tests/browser
 
 # the lecturer's edition is `make book`; these two leave the solutions out
 student-notebooks: $(STAMP)
@@ -95,8 +96,8 @@ book-student: $(STAMP)
 	@echo "student edition: _build/student-src/_build/html/index.html"
 	@$(MAKE) --no-print-directory no-strays
 
-nbval: $(STAMP)
-	$(PY) -m pytest $(XDIST) --nbval-lax --nbval-current-env -p no:cacheprovider notebooks
+notebooks: $(STAMP)
+	$(PY) -m pytest $(XDIST) -p no:cacheprovider notebooks
 
 # fail if a meshcat server or a kernel that this make command started outlived the run
 no-strays:

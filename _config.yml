@@ -19,7 +19,9 @@ exclude_patterns:
   - README.md
 
 execute:
-  execute_notebooks: force
+  # executed notebooks are kept in _build/.jupyter_cache; tools/stale.py drops those the package's changes
+  # concern and adds the ones make test executed
+  execute_notebooks: cache
   timeout: 1200
   allow_errors: false
   stderr_output: remove

@@ -1,4 +1,4 @@
-"""Notebooks are committed without outputs (the book and nbval execute them)."""
+"""Notebooks are committed without outputs (the notebook tests and the book execute them)."""
 
 import json
 from pathlib import Path

@@ -127,7 +127,7 @@ def write_student_book_source(out: Path) -> Path:
     config = config.replace("  config:\n", "  config:\n    hide_solutions: true\n", 1)
     executed = _executed_notebooks()
     if executed is not None:
-        config = config.replace("execute_notebooks: force", 'execute_notebooks: "off"', 1)
+        config = re.sub(r"execute_notebooks: \w+", 'execute_notebooks: "off"', config, count=1)
         write_student_notebooks(executed, out / "notebooks", keep_outputs=True)
     else:
         write_student_notebooks(ROOT / "notebooks", out / "notebooks")

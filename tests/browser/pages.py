@@ -2,6 +2,7 @@
 and by ``tools/minibook.py``).
 
 * :func:`page_height` -- the page's height in CSS pixels at the book's reading window (1280 × 900);
+* :func:`set_scene_aside` -- a meshcat scene that has been checked stops drawing;
 * :func:`controls` / :func:`exercise_controls` -- every slider, drop-down, toggle and checkbox of the
   page's widgets, moved one after the other; for each, what the widget box around it showed before
   and after.
@@ -69,6 +70,16 @@ def wait_for_widgets(tab, timeout: float = 30000) -> None:
     if tab.evaluate("document.querySelectorAll('script[type=\"application/vnd.jupyter.widget-view+json\"]').length"):
         tab.wait_for_function("document.querySelectorAll('.jupyter-widgets').length > 0", timeout=timeout)
         tab.wait_for_timeout(300)
+
+
+def set_scene_aside(frame) -> None:
+    """Replace a checked meshcat scene by an empty box of its size: its WebGL, drawn in software, would
+    otherwise take the cores from the checks after it (moving a control on a page with two playing scenes
+    takes seconds)."""
+    frame.evaluate(
+        "e => { const d = document.createElement('div'); d.className = e.className;"
+        " d.style.height = e.offsetHeight + 'px'; e.replaceWith(d); }"
+    )
 
 
 def _label(control) -> str:

@@ -78,6 +78,10 @@ def test_page(browser, page):
     if "application/vnd.jupyter.widget-view+json" in source:
         tab.wait_for_function("document.querySelectorAll('.jupyter-widgets').length > 0", timeout=30000)
 
+    # the page is no taller than 12 screens (measured once everything is drawn)
+    pg.wait_for_widgets(tab)
+    height = pg.page_height(tab)
+
     # meshcat scenes: the iframe, its canvas, every command replayed, and the picture changing
     frames = tab.query_selector_all("iframe.deltacourse-meshcat")
     assert len(frames) == source.count('class="deltacourse-meshcat"')
@@ -85,21 +89,22 @@ def test_page(browser, page):
         element.scroll_into_view_if_needed()
         frame = element.content_frame()
         frame.wait_for_selector("#meshcat-pane[data-meshcat-ready] canvas", timeout=30000)
-        if int(element.get_attribute("data-meshcat-frames") or 0) < 2:
-            continue  # a static pose
-        # screenshots back to back for a few seconds: a loop may hold its last pose for most of
-        # its period, so a few samples at fixed pauses can all land in the hold
-        first, moved, deadline = element.screenshot(), False, time.monotonic() + 6.0
-        while not moved and time.monotonic() < deadline:
-            tab.wait_for_timeout(37)
-            moved = element.screenshot() != first
-        assert moved, f"{page.name}: a meshcat animation does not move"
-
-    # the page is no taller than 12 screens (measured once everything is drawn)
-    pg.wait_for_widgets(tab)
-    height = pg.page_height(tab)
+        if int(element.get_attribute("data-meshcat-frames") or 0) >= 2:  # an animation, not a static pose
+            # screenshots back to back for a few seconds: a loop may hold its last pose for most of
+            # its period, so a few samples at fixed pauses can all land in the hold
+            first, moved, deadline = element.screenshot(), False, time.monotonic() + 6.0
+            while not moved and time.monotonic() < deadline:
+                tab.wait_for_timeout(37)
+                moved = element.screenshot() != first
+            assert moved, f"{page.name}: a meshcat animation does not move"
+        pg.set_scene_aside(element)
     # every slider, drop-down, toggle and checkbox changes what its widget shows
     moves = pg.move_every_control(tab) if "application/vnd.jupyter.widget-view+json" in source else []
+    # one study per chapter, set as a reader would set it, shows what the package computes (in the same load:
+    # a page with 3-D scenes takes seconds to open)
+    study, shown = STUDIES.get(page.stem), ""
+    for label, option in study[1].items() if study else ():
+        shown = pg.set_control(tab, study[0], label, option)
     tab.close()
     assert not outside, f"{page.name} asked the network for: {outside}"
     assert not failed, f"{page.name}: failed requests: {failed}"
@@ -108,19 +113,8 @@ def test_page(browser, page):
     )
     dead = [f"widget {m.box}: {m.kind} {m.label!r} -> {m.value!r}" for m in moves if not m.changed]
     assert not dead, f"{page.name}: moving these changes nothing: {dead}"
-
-
-def _open(browser, page):
-    tab = browser.new_page()
-    tab.route(
-        "**/*",
-        lambda route: (
-            route.continue_() if route.request.url.startswith(("file:", "data:", "blob:", "about:")) else route.abort()
-        ),
-    )
-    tab.goto(page.as_uri(), wait_until="load")
-    pg.wait_for_widgets(tab)
-    return tab
+    for line in study[2]() if study else ():
+        assert line in shown, f"{page.name}: expected {line!r} for {study[1]}, the page shows {shown!r}"
 
 
 # ---------------------------------------------------------------- what a study shows is the package's
@@ -192,41 +186,25 @@ def _ch8_planner(example):
     return [f"Example {example}, thesis GA: ℓ = {res.length:.6f} m"]
 
 
-#: (page, explorer on the page, {control label: option shown}, what the package says it must show)
-AGREES = [
-    ("01_2_model_and_poses", 0, {"θ₁ [deg]": "60", "θ₂ [deg]": "-20"}, lambda: _ch1_pose(60.0, -20.0)),
-    (
-        "02_3_workspace_and_conditioning",
+#: page -> (explorer on the page, {control label: option shown}, what the package says it must show)
+STUDIES = {
+    "01_2_model_and_poses": (0, {"θ₁ [deg]": "60", "θ₂ [deg]": "-20"}, lambda: _ch1_pose(60.0, -20.0)),
+    "02_3_workspace_and_conditioning": (
         0,
         {"z [m]": "-0.45", "point (x, y) [m]": "(+0.10, +0.00)"},
         lambda: _ch2_conditioning(0.10, 0.0, -0.45),
     ),
-    (
-        "03_2_using_the_model",
+    "03_2_using_the_model": (
         0,
         {"payload [kg]": "1.5", "plate acceleration": "10 g along +x"},
         lambda: _ch3_payload(1.5, (10 * 9.81, 0.0, 0.0)),
     ),
-    (
-        "04_5_constraints_and_robot",
+    "04_5_constraints_and_robot": (
         0,
         {"method": "thesis GA", "rectangle's centre x [m]": "0.025"},
         lambda: _ch4_moved_rectangle(0.025),
     ),
-    ("05_2_phase_plane", 0, {"path": "helix", "τ_max [N m]": "22"}, lambda: _ch5_phase_plane("helix", 22.0)),
-    ("06_5_weights", 0, {"example": "Example 2 (disc)", "w_len": "2"}, lambda: _ch6_weights(2, 2.0)),
-    ("08_summary", 0, {"example": "Example 2", "planner": "thesis GA"}, lambda: _ch8_planner(2)),
-]
-
-
-@pytest.mark.parametrize("page, explorer, settings, expected", AGREES, ids=[a[0] for a in AGREES])
-def test_a_study_shows_what_the_package_computes(browser, page, explorer, settings, expected):
-    path = HTML / "notebooks" / f"{page}.html"
-    assert path.exists(), f"{path.name} is not built"
-    tab = _open(browser, path)
-    shown = ""
-    for label, option in settings.items():
-        shown = pg.set_control(tab, explorer, label, option)
-    tab.close()
-    for line in expected():
-        assert line in shown, f"{page}: expected {line!r} for {settings}, the page shows {shown!r}"
+    "05_2_phase_plane": (0, {"path": "helix", "τ_max [N m]": "22"}, lambda: _ch5_phase_plane("helix", 22.0)),
+    "06_5_weights": (0, {"example": "Example 2 (disc)", "w_len": "2"}, lambda: _ch6_weights(2, 2.0)),
+    "08_summary": (0, {"example": "Example 2", "planner": "thesis GA"}, lambda: _ch8_planner(2)),
+}
