@@ -13,7 +13,8 @@ same (``tools/stale.py``).
 The live mode of the studies (what a student gets in Jupyter: a control calls ``draw`` again) differs
 from this mode only inside :func:`deltacourse.explorer.explorer`; ``tests/test_explorer.py`` runs it.
 
-Enabled with ``-p notebook_tests`` (``pyproject.toml``); ``--no-save-notebooks`` runs without saving.
+Enabled with ``-p notebook_tests`` (``pyproject.toml``); ``--book-build DIR`` keeps the executed notebooks
+in ``DIR/executed`` instead of ``_build/executed``.
 """
 
 from __future__ import annotations
@@ -41,9 +42,9 @@ _ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 def pytest_addoption(parser) -> None:
     parser.getgroup("notebooks").addoption(
-        "--no-save-notebooks",
-        action="store_true",
-        help="do not keep the executed notebooks for the book (_build/executed)",
+        "--book-build",
+        default=str(stale.BUILD),
+        help="the book's build folder, where the executed notebooks are kept (default: _build)",
     )
 
 
@@ -83,15 +84,19 @@ class NotebookFile(pytest.File):
         try:
             if self._kept() and len(self.passed) == self.n_cells:
                 self.client.set_widgets_metadata()
-                stale.save_executed(self.path, self.source, self.nb, time.perf_counter() - self.started)
+                seconds = time.perf_counter() - self.started
+                stale.save_executed(self.path, self.source, self.nb, seconds, build=self._build())
             elif self._kept() and self.failed is not None:
-                stale.discard_executed(self.path)
+                stale.discard_executed(self.path, build=self._build())
         finally:
             self._kernel.close()  # shuts the kernel down
 
+    def _build(self) -> Path:
+        return Path(self.config.getoption("book_build"))
+
     def _kept(self) -> bool:
-        """Whether this notebook's execution is kept for the book: one of the course's, saving not turned off."""
-        return self.path.parent == stale.NOTEBOOKS and not self.config.getoption("no_save_notebooks")
+        """Whether this notebook's execution is kept for the book: whether it is one of the course's."""
+        return self.path.parent == stale.NOTEBOOKS
 
 
 async def _language_info(client: NotebookClient) -> dict:
@@ -114,7 +119,7 @@ class NotebookCell(pytest.Item):
         cell = nbfile.nb.cells[self.index]
         try:
             nbfile.client.execute_cell(cell, self.index, execution_count=nbfile.client.code_cells_executed + 1)
-        except CellExecutionError:
+        except BaseException:  # an error in the cell, a timeout, a dead kernel: the cells below cannot run
             nbfile.failed = self.index
             raise
         nbfile.passed.add(self.index)
