@@ -63,10 +63,11 @@ book-strict: $(STAMP)
 # both cores: unit tests spread over two workers, notebooks two at a time (each one whole in one worker)
 XDIST := -n 2 --dist loadfile
 
-# one pytest run for the unit tests, the doctests and the notebooks, so that neither core idles between them;
-# the notebooks execute as the book executes them, and the next make book uses their outputs (tools/stale.py)
+# one pytest run for the unit tests, the doctests and the notebooks, so that neither core idles between them
+# (the notebooks, the longest files, first); the notebooks execute as the book executes them, and the next
+# make book uses their outputs (tools/stale.py)
 test: $(STAMP)
-	$(PY) -m pytest $(XDIST) -p no:cacheprovider tests deltacourse tools notebooks
+	$(PY) -m pytest $(XDIST) -p no:cacheprovider notebooks tests deltacourse tools
 	@$(MAKE) --no-print-directory no-strays
 
 unit: $(STAMP)

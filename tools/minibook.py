@@ -29,7 +29,10 @@ def build(pages: list[Path], out: Path) -> Path:
         link = out / name
         if not link.exists():
             link.symlink_to(ROOT / name, target_is_directory=True)
-    shutil.copy2(ROOT / "_config.yml", out / "_config.yml")
+    # executed every time (the book's cache would keep outputs of old package code here: tools/stale.py is the
+    # book's alone)
+    config = (ROOT / "_config.yml").read_text().replace("execute_notebooks: cache", "execute_notebooks: force", 1)
+    (out / "_config.yml").write_text(config)
     docs = [str(p.resolve().relative_to(ROOT).with_suffix("")) for p in pages]
     toc = f"format: jb-book\nroot: {docs[0]}\n"
     if docs[1:]:
