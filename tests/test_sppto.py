@@ -373,3 +373,97 @@ def test_one_built_program_serves_a_moved_and_a_grown_disc(robot, sppto_example)
         assert sol.converged and sol.build_time == 0.0
         assert is_collision_free(sol.points[:, :2], [new])
         assert abs(float(new.segment_distance(sol.points[:-1, :2], sol.points[1:, :2]).min())) < 1e-6
+
+
+def _program_and_point(robot, problem, n: int, seed: int) -> tuple:
+    """The built program of ``problem`` on ``n`` intervals, a random point ``x`` of its unknowns (nodes near
+    the straight line, torques, steps and lines anywhere sensible), its parameters ``p`` and random
+    multipliers ``(lam_f, lam_g)``."""
+    from deltacourse.sppto.program import _cached_nlp, _parameter_values
+
+    nlp, _ = _cached_nlp(problem, n)
+    rng = np.random.default_rng(seed)
+    line = np.linspace(problem.start, problem.goal, n + 1)[1:-1]
+    values = {
+        "p": (line + rng.uniform(-0.01, 0.01, line.shape)).T,
+        "tau": rng.uniform(-1, 1, (3, n)) * robot.tau_max,
+        "h": rng.uniform(0.01, 0.05, nlp.variables.blocks[2].shape),
+        "phi": rng.uniform(-np.pi, np.pi, nlp.variables.blocks[3].shape),
+        "d": rng.uniform(-0.05, 0.05, nlp.variables.blocks[4].shape),
+    }
+    x = nlp.variables.pack(values)
+    lam = (rng.uniform(0.5, 2.0), rng.normal(size=len(nlp.lbg)))
+    return nlp, x, _parameter_values(problem), lam
+
+
+STRUCTURES = {
+    "Example 1": (1, {}),
+    "Example 2, equal steps": (2, {"equal_steps": True, "clearance": 0.002}),
+    "two obstacles, nodes, free steps": (0, {"avoid": "nodes", "step_ratio": None, "weight_length": 2.0}),
+    "large box (reachability margin), no obstacles": (-1, {"avoid": "none"}),
+}
+
+
+@pytest.mark.parametrize("name", STRUCTURES)
+def test_assembled_derivatives_are_casadis_derivatives_of_the_program(name, robot, sppto_example):
+    """IPOPT's Jacobian and Hessian of the Lagrangian are assembled from one interval's derivatives
+    (``program._Intervals``); differentiating the program's own objective and constraints (CasADi's
+    automatic differentiation of the whole function) gives the same matrices and sparsity patterns."""
+    import casadi as ca
+
+    from deltacourse import DeltaRobot
+    from deltacourse.sppto import SPPTOProblem
+
+    k, kw = STRUCTURES[name]
+    if k > 0:
+        start, goal, obstacles = sppto_example(k)
+    else:
+        start, goal = np.array([-0.06, 0.05, -0.42]), np.array([0.07, -0.04, -0.36])
+        obstacles = [pl.Rectangle((-0.01, -0.01), (0.01, 0.02)), Circle((0.03, 0.0), 0.01)] if k == 0 else []
+    rob = robot if k >= 0 else DeltaRobot(workspace=((-0.25, 0.25), (-0.25, 0.25), (-0.6, -0.2)))
+    problem = SPPTOProblem.checked(rob, start, goal, obstacles, **kw)
+    for n in (2, 5):
+        nlp, x, p, (lam_f, lam_g) = _program_and_point(rob, problem, n, seed=n)
+        X, P = ca.MX.sym("x", len(x)), ca.MX.sym("p", len(p))
+        f, g = nlp.solver.oracle()(X, P)
+        if k < 0:  # the reachability margin is part of this program, not of the D4-500's
+            assert len(nlp.lbg) == 3 * (n + 1) + 3 * (n - 1) + 2 * n  # DEL, reachability, step ratio
+        reference = ca.Function(
+            "reference", [X, P], [ca.gradient(f, X), ca.jacobian(g, X), ca.hessian(lam_f * f + ca.dot(lam_g, g), X)[0]]
+        )
+        grad_ref, jac_ref, hess_ref = (np.array(m) for m in reference(x, p))
+        grad = np.array(nlp.solver.get_function("nlp_grad_f")(x, p)[1]).ravel()
+        jac = nlp.solver.get_function("nlp_jac_g")(x, p)[1]
+        hess = nlp.solver.get_function("nlp_hess_l")(x, p, lam_f, lam_g)  # its upper triangle
+        np.testing.assert_allclose(grad, grad_ref.ravel(), rtol=1e-12, atol=1e-12 * np.abs(grad_ref).max())
+        np.testing.assert_allclose(np.array(jac), jac_ref, rtol=1e-10, atol=1e-12 * np.abs(jac_ref).max())
+        np.testing.assert_allclose(np.array(hess), np.triu(hess_ref), rtol=1e-10, atol=1e-12 * np.abs(hess_ref).max())
+        # the same patterns: IPOPT factors matrices of the same structure
+        assert jac.sparsity() == reference.sparsity_out(1)
+        assert hess.sparsity() == ca.triu(reference.sparsity_out(2))
+
+
+def test_the_del_rows_of_the_program_are_the_dmoc_residuals_of_the_motion(robot, sppto_example):
+    """The first ``3 (n + 1)`` constraints, summed from the intervals' terms, are the forced DEL equations and
+    the rest conditions of :meth:`DiscreteMechanics.residual_matrix` with the forces (6.17), divided by the
+    impulse ``0.01 s * tau_max / L_A``; the separating lines' margins follow."""
+    import casadi as ca
+
+    from deltacourse.sppto import SPPTOProblem
+    from deltacourse.sppto.program import _motion
+
+    start, goal, obstacles = sppto_example(1)
+    problem = SPPTOProblem.checked(robot, start, goal, obstacles, clearance=0.001)
+    n = 6
+    nlp, x, p, _ = _program_and_point(robot, problem, n, seed=3)
+    g = np.array(nlp.solver.get_function("nlp_g")(x, p)).ravel()
+    points, tau, h, lines = _motion(nlp.variables.unpack(x), problem, n)
+    forces = generalized_force(robot, points[:-1], points[1:], tau)
+    r = cartesian_mechanics(robot).residual_matrix(ca.DM(points.T), ca.DM(forces.T), ca.DM(h).T)
+    impulse = 0.01 * robot.tau_max / robot.la
+    expected = np.array(r).ravel(order="F") / impulse
+    np.testing.assert_allclose(g[: 3 * (n + 1)], expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
+    # the margins of both ends of each segment from its line, in cm (6.13)
+    nx, ny, d = lines[0].T
+    ends = [nx * points[:-1, 0] + ny * points[:-1, 1] - d, nx * points[1:, 0] + ny * points[1:, 1] - d]
+    np.testing.assert_allclose(g[3 * (n + 1) : 3 * (n + 1) + 2 * n], (np.concatenate(ends) - 0.001) / 0.01, rtol=1e-12)

@@ -4,6 +4,7 @@
 * :func:`cartesian_mechanics` -- its midpoint discretization (6.16), from :func:`deltacourse.dmoc.discretize`;
 * :func:`generalized_force` -- the torques as forces on the plate coordinates, ``(d theta/dP)^T tau`` (6.17),
   and its inverse, the torques of given forces;
+* one interval's terms in the DEL equations of its two end nodes, the piece the NLP is assembled from;
 * the reachability margin of the leg closure (3.2), for robots whose workspace box is not entirely
   reachable.
 """
@@ -83,6 +84,25 @@ def _force_function(robot: DeltaRobot) -> ca.Function:
     _, jinv_f = _kinematics(robot)
     pa, pb, u = ca.SX.sym("pa", 3), ca.SX.sym("pb", 3), ca.SX.sym("u", 3)
     return ca.Function("force", [pa, pb, u], [jinv_f((pa + pb) / 2).T @ u])
+
+
+@lru_cache(maxsize=16)
+def _interval_terms(robot: DeltaRobot) -> ca.Function:
+    """CasADi ``e(z)`` of one interval, ``z = (P_k, P_{k+1}, u_k, h_k)`` (10 numbers): its terms in the
+    forced DEL equations of its two end nodes, ``(D1 ℒ_d + f^-_k, D2 ℒ_d + f^+_k)`` (6 numbers, (6.16)-(6.17)).
+
+    The equation (6.8) of an interior node ``k`` is the sum of the last three terms of interval ``k - 1``
+    and the first three of interval ``k``. At rest the momentum ``dℒ/dPdot`` is zero, so the boundary
+    conditions (6.9)-(6.12) are the first three terms of the first interval and the last three of the
+    last one. Common subexpressions are merged: the inverse kinematics of the midpoint enters the
+    discrete Lagrangian and the force.
+    """
+    d_ld = cartesian_mechanics(robot).interval_function
+    z = ca.SX.sym("z", 10)
+    pa, pb, u, h = z[:3], z[3:6], z[6:9], z[9]
+    d1, d2 = d_ld(pa, pb, h)
+    f = h / 2 * _force_function(robot)(pa, pb, u)
+    return ca.Function("interval_terms", [z], [ca.cse(ca.vertcat(d1 + f, d2 + f))])
 
 
 def generalized_force(robot: DeltaRobot, p_a, p_b, tau) -> np.ndarray:

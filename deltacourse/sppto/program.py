@@ -20,10 +20,17 @@ clearance, the two weights of (6.19) and each obstacle's :attr:`~deltacourse.pla
 (its corners, or a disc's centre, and a radius). So one built solver serves every problem of the same
 *structure* -- ``n``, the number of hull points of each obstacle, ``equal_steps``, ``step_ratio``,
 ``avoid`` and IPOPT's options (:func:`_cached_nlp`): dragging an obstacle or a weight re-solves without
-building anything. The constraint and objective expressions go through CasADi's common-subexpression
-elimination before IPOPT's derivatives are formed: the discrete Lagrangian of an interval appears in the
-DEL equations of both its end nodes, and the inverse kinematics of a midpoint in the Lagrangian and in
-the force, so that the Hessian has about 2.5 times fewer operations.
+building anything.
+
+The program is assembled from one interval (:class:`_Intervals`). The DEL equation of a node is the sum
+of terms of its two intervals (:func:`~deltacourse.sppto.model._interval_terms`), so the exact derivatives
+IPOPT evaluates in every iteration -- the constraints' Jacobian and the Hessian of the Lagrangian -- follow
+by the chain rule from those of one interval, which CasADi forms once per robot
+(:func:`_interval_derivatives`); the program's functions evaluate them through a map over the intervals.
+A build then takes milliseconds for any ``n``, where forming the derivatives of the whole flat program
+took a second at ``n = 40``, and the derivatives evaluate as fast as the flat program's (the Hessian a
+little faster). The objective and the other constraints have small graphs and are differentiated as they
+are (:func:`_flat_functions`).
 
 The constraints are scaled too: each momentum residual is divided by the impulse
 ``0.01 s * tau_max / L_A``, obstacle margins are in cm, the step-ratio bounds in units of 0.01 s.
@@ -35,7 +42,7 @@ import time
 from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import casadi as ca
 import numpy as np
@@ -45,7 +52,7 @@ from ..nlp import Variables
 from ..planning import hull_support_terms
 from ..robot import DeltaRobot
 from .guesses import _init_lines
-from .model import _box_reachable, _force_function, _reach_ratio, cartesian_mechanics
+from .model import _box_reachable, _interval_terms, _reach_ratio
 from .problem import SPPTOGuess, SPPTOProblem
 
 #: IPOPT settings of :func:`sppto` unless overridden by ``ipopt_options``. The bound multipliers start at
@@ -135,8 +142,8 @@ class SPPTONLP:
     variables: Variables
     lbg: np.ndarray
     ubg: np.ndarray
-    build_time: float  # s, of ``ca.nlpsol``
-    options: dict = field(default_factory=dict, repr=False)  # the solver's, as for ``ca.nlpsol``
+    build_time: float  # s, of the program's functions, its derivatives and ``ca.nlpsol``
+    options: dict = field(default_factory=dict, repr=False)  # the solver's, derivatives included, as for ``ca.nlpsol``
 
     def __getitem__(self, key: str):
         return getattr(self, key)
@@ -144,10 +151,9 @@ class SPPTONLP:
     @cached_property
     def warm_solver(self) -> ca.Function:
         """The same program for a warm start: IPOPT's barrier parameter starts at :data:`WARM_MU_INIT`
-        (unless the options set ``mu_init``), the derivatives are those of :attr:`solver` (no new build)."""
+        (unless the options set ``mu_init``); the derivatives are the functions of :attr:`solver`, in its
+        options (no new build)."""
         options = {**self.options, "ipopt": {"mu_init": WARM_MU_INIT, **self.options.get("ipopt", {})}}
-        for option, name in (("hess_lag", "nlp_hess_l"), ("jac_g", "nlp_jac_g"), ("grad_f", "nlp_grad_f")):
-            options[option] = self.solver.get_function(name)
         return ca.nlpsol("sppto_warm", "ipopt", self.solver.oracle(), options)
 
 
@@ -163,16 +169,18 @@ def _build(
     """The SPPTO NLP for one problem structure, the rest its parameters (:func:`_parameters`).
 
     ``structure`` holds the number of hull points of each obstacle (:func:`_structure`). Constraints in
-    this order: the forced DEL equations and the boundary conditions for rest (6.8)-(6.12), the
-    reachability margin (only where the box is not entirely reachable), the separating lines
-    (6.13)-(6.14), the step ratio. Objective (6.19).
+    this order: the forced DEL equations and the boundary conditions for rest (6.8)-(6.12), summed from
+    the intervals' terms (:class:`_Intervals`), the reachability margin (only where the box is not
+    entirely reachable), the separating lines (6.13)-(6.14), the step ratio. Objective (6.19).
     """
+    t0 = time.perf_counter()
     variables = _variables(robot, n, len(structure), equal_steps, avoid)
     x, v = variables.symbols()
     par, given = _parameters(structure).symbols()
     Q = ca.horzcat(given["start"], v["p"], given["goal"])  # all nodes, 3 x (n+1)
     H = ca.repmat(v["h"], 1, n) if equal_steps else v["h"]
-    groups = [_dynamics(robot, Q, v["tau"], H), *_reachability(robot, Q)]
+    intervals = _Intervals.of(robot, Q, v["tau"], H, x, par)
+    groups = _reachability(robot, Q)  # the constraints after the DEL equations, as (g, lbg, ubg)
     for j, _ in enumerate(structure):
         hull = given[f"hull_{j}"]
         points = [(hull[0, i], hull[1, i]) for i in range(hull.shape[1])]
@@ -183,21 +191,153 @@ def _build(
     d = Q[:, 1:] - Q[:, :-1]
     w = given["weights"]
     f = w[0] * ca.sum2(ca.sqrt(ca.sum1(d**2) + _LEN_EPS**2)) + w[1] * ca.sum2(H)
-    g, lbg, ubg = zip(*groups)
-    options = _ipopt_options({**DEFAULT_SPPTO_IPOPT_OPTIONS, **dict(opts)})
-    t0 = time.perf_counter()
-    program = {"x": x, "f": ca.cse(f), "g": ca.cse(ca.vertcat(*g)), "p": par}
+    g_other = ca.vertcat(ca.SX(0, 1), *(g for g, _, _ in groups))
+    program, derivatives = _functions(robot, intervals, _flat_functions(x, par, f, g_other))
+    options = {**_ipopt_options({**DEFAULT_SPPTO_IPOPT_OPTIONS, **dict(opts)}), **derivatives}
     solver = ca.nlpsol("sppto", "ipopt", program, options)
-    return SPPTONLP(solver, variables, np.concatenate(lbg), np.concatenate(ubg), time.perf_counter() - t0, options)
+    zero = np.zeros(intervals.size)  # the DEL equations are equalities
+    lbg = np.concatenate([zero, *(lb for _, lb, _ in groups)])
+    ubg = np.concatenate([zero, *(ub for _, _, ub in groups)])
+    return SPPTONLP(solver, variables, lbg, ubg, time.perf_counter() - t0, options)
 
 
-def _dynamics(robot: DeltaRobot, Q, U, H) -> tuple:
-    """The forced DEL equations and the rest conditions (6.8)-(6.12) as ``(g, lbg, ubg)``, all equalities."""
-    n = Q.shape[1] - 1
-    F = _force_function(robot).map(n)(Q[:, :-1], Q[:, 1:], U)
-    R = cartesian_mechanics(robot).residual_matrix(Q, F, H)
-    zero = np.zeros(3 * (n + 1))
-    return ca.vec(R) / (_H_REF * float(robot.tau_max) / robot.la), zero, zero
+# ============================================================================ the DEL equations, interval by interval
+@dataclass(frozen=True, eq=False)
+class _Intervals:
+    """The forced DEL equations and rest conditions (6.8)-(6.12) as sums of the intervals' terms, and their
+    derivatives by the chain rule.
+
+    The unknowns of interval ``k`` are ``z_k = (P_k, P_{k+1}, u_k, h_k)``, its terms ``e(z_k)``
+    (:func:`~deltacourse.sppto.model._interval_terms`). Two linear maps with constant matrices connect them
+    to the NLP:
+
+    * ``z = S x + T p`` -- all intervals' unknowns from the solver's (scaled) unknowns ``x`` and the
+      parameters ``p`` (start and goal are parameters): a selection times the blocks' scales;
+    * ``g = A e`` -- the constraints from all intervals' terms: each node's equation sums the terms of
+      its two intervals, divided by the impulse ``0.01 s * tau_max / L_A``.
+
+    So IPOPT's derivatives follow from those of one interval (:func:`_interval_derivatives`), with
+    ``mu = A^T lambda`` the multipliers of each interval's terms::
+
+        dg/dx = A diag(de/dz(z_k)) S,      d^2(lambda . g)/dx^2 = S^T diag(d^2(mu_k . e)/dz^2(z_k)) S.
+    """
+
+    S: ca.DM
+    T: ca.DM
+    A: ca.DM
+
+    @classmethod
+    def of(cls, robot: DeltaRobot, Q, U, H, x, par) -> _Intervals:
+        """The matrices for nodes ``Q`` (3 x (n+1)), torques ``U`` (3 x n) and steps ``H`` (1 x n), all
+        SX expressions of ``x`` and ``par``."""
+        n = U.shape[1]
+        z = ca.vec(ca.vertcat(Q[:, :-1], Q[:, 1:], U, H))
+        e = ca.SX.sym("e", 6, n)
+        sums = ca.horzcat(e[:3, :1], e[:3, 1:] + e[3:, :-1], e[3:, -1:])
+        impulse = _H_REF * float(robot.tau_max) / robot.la
+        # the Jacobians of linear maps are constant matrices
+        S, T = (ca.evalf(ca.jacobian(z, y)) for y in (x, par))
+        return cls(S, T, ca.evalf(ca.jacobian(ca.vec(sums) / impulse, ca.vec(e))))
+
+    @property
+    def n(self) -> int:
+        """The number of intervals."""
+        return self.A.shape[1] // 6
+
+    @property
+    def size(self) -> int:
+        """The number of constraints, ``3 (n + 1)``."""
+        return self.A.shape[0]
+
+    def unknowns(self, x, p):
+        """The intervals' unknowns ``z_k`` as the columns of a 10 x n matrix."""
+        return ca.reshape(ca.mtimes(self.S, x) + ca.mtimes(self.T, p), 10, self.n)
+
+    def constraints(self, terms):
+        """``g = A e`` from the intervals' terms, the columns of ``terms`` (6 x n)."""
+        return ca.mtimes(self.A, ca.vec(terms))
+
+    def jacobian(self, jacobians):
+        """``dg/dx`` from the intervals' ``de/dz`` (6 x 10 each, side by side)."""
+        return ca.mtimes(self.A, ca.mtimes(_block_diagonal(jacobians, 10), self.S))
+
+    def multipliers(self, lam):
+        """``mu = A^T lambda``: the multipliers of the intervals' terms, as the columns of a 6 x n matrix."""
+        return ca.reshape(ca.mtimes(self.A.T, lam), 6, self.n)
+
+    def hessian(self, hessians):
+        """``d^2(lambda . g)/dx^2`` from the intervals' ``d^2(mu_k . e)/dz^2`` (10 x 10 each, side by side)."""
+        return ca.mtimes(self.S.T, ca.mtimes(_block_diagonal(hessians, 10), self.S))
+
+
+def _block_diagonal(blocks, width: int):
+    """The blocks of ``width`` columns, side by side in ``blocks``, on the diagonal of one matrix."""
+    return ca.diagcat(*ca.horzsplit(blocks, width))
+
+
+@lru_cache(maxsize=16)
+def _interval_derivatives(robot: DeltaRobot) -> tuple[ca.Function, ca.Function]:
+    """One interval's terms and their Jacobian, ``z -> (e, de/dz)``, and the Hessian of their weighted sum,
+    ``(z, mu) -> d^2(mu . e)/dz^2`` (10 x 10), of :func:`~deltacourse.sppto.model._interval_terms`.
+
+    Built once per robot and shared by every program: CasADi differentiates the function of one interval
+    (10 unknowns) instead of the flat graph of a whole program, whose Jacobian and Hessian took about a
+    second to form at ``n = 40``. Common subexpressions are merged in the results, which takes a tenth of a
+    second (once) and saves a quarter of the Hessian's operations in every IPOPT iteration.
+    """
+    z, mu = ca.SX.sym("z", 10), ca.SX.sym("mu", 6)
+    e = _interval_terms(robot)(z)
+    with_jacobian = ca.Function("interval_jac", [z], ca.cse([e, ca.jacobian(e, z)]))
+    hessian = ca.Function("interval_hess", [z, mu], [ca.cse(ca.hessian(ca.dot(mu, e), z)[0])])
+    return with_jacobian, hessian
+
+
+def _flat_functions(x, par, f, g) -> dict[str, ca.Function]:
+    """The objective ``f`` and the constraints ``g`` other than the DEL equations (SX expressions of the
+    solver's unknowns ``x`` and the parameters ``par``, with a small graph), and their derivatives by CasADi.
+
+    ``f``, ``g``; ``grad_f`` gives ``f`` and its gradient, ``jac_g`` gives ``g`` and its Jacobian, ``hess``
+    maps ``(x, p, sigma, mu)`` to ``d^2(sigma f + mu . g)/dx^2``.
+    """
+    sigma, mu = ca.SX.sym("sigma"), ca.SX.sym("mu", g.numel())
+    return {
+        "f": ca.Function("f_other", [x, par], [f]),
+        "g": ca.Function("g_other", [x, par], [g]),
+        "grad_f": ca.Function("grad_f_other", [x, par], [f, ca.gradient(f, x)]),
+        "jac_g": ca.Function("jac_g_other", [x, par], [g, ca.jacobian(g, x)]),
+        "hess": ca.Function("hess_other", [x, par, sigma, mu], [ca.hessian(sigma * f + ca.dot(mu, g), x)[0]]),
+    }
+
+
+def _functions(robot: DeltaRobot, intervals: _Intervals, flat: dict) -> tuple[dict, dict]:
+    """The program for ``ca.nlpsol`` and IPOPT's derivatives (its options ``grad_f``, ``jac_g``,
+    ``hess_lag``), as MX functions of the solver's unknowns ``x`` and the parameters ``p``.
+
+    The constraints are the DEL equations, from the interval functions mapped over the ``n`` intervals and
+    summed by ``intervals``, then the other constraints of ``flat`` (:func:`_flat_functions`), which also
+    has the objective. Nothing here has the size of the whole program, so it takes milliseconds.
+    """
+    x, p = ca.MX.sym("x", flat["f"].size1_in(0)), ca.MX.sym("p", flat["f"].size1_in(1))
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", intervals.size + flat["g"].size1_out(0))
+    lam_del, lam_other = lam_g[: intervals.size], lam_g[intervals.size :]
+    n = intervals.n
+    z = intervals.unknowns(x, p)
+    with_jacobian, hessian = (fn.map(n) for fn in _interval_derivatives(robot))
+    e, de_dz = with_jacobian(z)
+    g_other, jac_other = flat["jac_g"](x, p)
+    g = ca.vertcat(intervals.constraints(_interval_terms(robot).map(n)(z)), flat["g"](x, p))
+    jac_g = ca.vertcat(intervals.jacobian(de_dz), jac_other)
+    hess = intervals.hessian(hessian(z, intervals.multipliers(lam_del))) + flat["hess"](x, p, lam_f, lam_other)
+    derivatives = {
+        "grad_f": ca.Function("nlp_grad_f", [x, p], [*flat["grad_f"](x, p)], ["x", "p"], ["f", "grad_f_x"]),
+        "jac_g": ca.Function(
+            "nlp_jac_g", [x, p], [ca.vertcat(intervals.constraints(e), g_other), jac_g], ["x", "p"], ["g", "jac_g_x"]
+        ),
+        "hess_lag": ca.Function(
+            "nlp_hess_l", [x, p, lam_f, lam_g], [ca.triu(hess)], ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]
+        ),
+    }
+    return {"x": x, "p": p, "f": flat["f"](x, p), "g": g}, derivatives
 
 
 def _reachability(robot: DeltaRobot, Q) -> list[tuple]:
