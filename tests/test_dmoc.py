@@ -476,7 +476,8 @@ def _on_line(s):
 @pytest.mark.parametrize("n", [4, 8])
 def test_solve_on_path_moves_the_nodes_to_the_bang_bang_motion(n):
     # double integrator along q = s from equally spaced nodes: the nodes of the exact optimum are at
-    # t^2/2 and 1 - (2 - t)^2/2, far outside the first windows for n = 8 (the windows must move)
+    # t^2/2 and 1 - (2 - t)^2/2, far outside the first windows for n = 8 (the windows must move); for n = 4
+    # the nodes next to the ends move half their gap towards the end, inside their windows (one round)
     sol = solve_on_path(double_integrator(1.0), _on_line, np.linspace(0.0, 1.0, n + 1), 1.0, 0.3)
     assert sol.converged, sol.message
     assert sol.total_time == pytest.approx(2.0, rel=1e-8)
@@ -485,7 +486,8 @@ def test_solve_on_path_moves_the_nodes_to_the_bang_bang_motion(n):
     assert np.allclose(sol.s, exact, atol=1e-8)
     assert np.allclose(sol.u[:, 0], np.where(np.arange(n) < n // 2, 1.0, -1.0), atol=1e-6)
     assert np.allclose(sol.h, sol.h[0])  # one common step
-    assert sol.rounds >= (3 if n == 8 else 2)  # node 1 must move 3/4 of a window for n = 8
+    # n = 8: node 1 must move 3/4 of its gap towards the start, more than its window reaches
+    assert (sol.rounds >= 2) if n == 8 else (sol.rounds == 1)
     assert sol.max_residual <= 1e-10
 
 
@@ -549,6 +551,11 @@ def test_solve_along_path_bad_input(robot, line):
         solve_along_path(robot, line, 2)
     with pytest.raises(ValueError, match="timing"):
         solve_along_path(robot, line, 10, timing=([0.0, 0.1], [0.0, 0.5 * line.length]))
+    timing = ([0.0, 0.05, 0.1], [0.0, 0.5 * line.length, line.length])
+    with pytest.raises(ValueError, match="torques need the timing"):
+        solve_along_path(robot, line, 10, torques=np.zeros((3, 3)))
+    with pytest.raises(ValueError, match=r"torques must be finite with shape \(3, 3\)"):
+        solve_along_path(robot, line, 10, timing=timing, torques=np.zeros((2, 3)))
 
 
 def test_window_interpolants_shrink_across_a_knot():
@@ -566,3 +573,60 @@ def test_window_interpolants_shrink_across_a_knot():
         mid, half = (lo2[k] + hi2[k]) / 2, (hi2[k] - lo2[k]) / 2
         fit = np.polynomial.chebyshev.chebval(x, coef[k]).T
         assert np.max(np.abs(fit - curve(mid + half * x))) <= 1e-10
+
+
+def test_solve_on_path_reuses_its_program_for_the_same_size():
+    # two masses on another wire with other limits: the program built for the first problem serves the
+    # second (only cache hits, nothing built), and it gives what a freshly built program gives
+    masses = discretize(lambda q, v: 0.5 * (v[0] ** 2 + v[1] ** 2), 2)
+
+    def wire(a):
+        return lambda s: np.c_[s, a * np.asarray(s) ** 2]
+
+    nodes = np.linspace(0.0, 1.0, 21)
+    programs = on_curve._window_program
+    first = solve_on_path(masses, wire(0.5), nodes, [1.0, 1.0], 0.1)
+    before = programs.cache_info()
+    second = solve_on_path(masses, wire(1.0), nodes, [0.7, 1.3], 0.1)
+    after = programs.cache_info()
+    assert after.misses == before.misses and after.hits == before.hits + second.rounds
+    programs.cache_clear()
+    fresh = solve_on_path(masses, wire(1.0), nodes, [0.7, 1.3], 0.1)
+    assert programs.cache_info().misses == 1 and programs.cache_info().hits == fresh.rounds - 1
+    assert first.converged and second.converged and fresh.converged
+    assert abs(second.total_time / first.total_time - 1) > 0.01  # another problem indeed
+    assert second.total_time == pytest.approx(fresh.total_time, rel=1e-9)
+    for a, b in ((second.s, fresh.s), (second.h, fresh.h), (second.u, fresh.u)):
+        assert np.allclose(a, b, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("n, equal_steps", [(13, True), (10, False), (4, True)])
+def test_window_program_constraints_and_jacobian(n, equal_steps):
+    # the program of a round evaluates the intervals in chunks of ten and the rest one by one, and hands
+    # IPOPT a Jacobian assembled from each interval's symbolic derivatives: its constraints must be the DEL
+    # residuals at the nodes of the interpolants, its Jacobian CasADi's own differentiation of them
+    arm = discretize(two_link_arm, 2)
+    degree = on_curve._WINDOW_DEGREE
+    solver = on_curve._window_program(arm, n, degree, equal_steps, ()).solver
+    rng = np.random.default_rng(n)
+    coef = rng.normal(0.0, 0.2, (n + 1, degree + 1, 2)) / (1.0 + np.arange(degree + 1))[None, :, None] ** 2
+    x = np.concatenate([[0.0], rng.uniform(-0.9, 0.9, n - 1), [0.0]])
+    coef[[0, -1], 1:] = 0.0  # the fixed ends: constant interpolants
+    u_max, h_ref = np.array([3.0, 2.0]), 0.05
+    u = rng.uniform(-1.0, 1.0, (2, n))
+    h = rng.uniform(0.8, 1.2, 1 if equal_steps else n)
+    z = on_curve._window_variables(n, 2, equal_steps).pack({"x": x[1:-1], "u": u, "h": h})
+    p = on_curve._window_parameters(n, 2, degree).pack(
+        {"coef": np.concatenate(list(coef), axis=1), "u_max": u_max, "h_ref": h_ref, "t_guess": 1.0}
+    )
+    g = np.array(solver.get_function("nlp_g")(z, p)).ravel()
+    q = np.array([np.polynomial.chebyshev.chebval(x[k], coef[k]) for k in range(n + 1)])
+    steps = h_ref * np.broadcast_to(h, (n,))
+    residuals = del_residuals(arm, q, (u * u_max[:, None]).T, steps) / (h_ref * u_max)
+    assert np.allclose(g, residuals.ravel(), rtol=1e-12, atol=1e-12 * np.abs(residuals).max())
+    g2, jac = solver.get_function("nlp_jac_g")(z, p)
+    reference = solver.get_function("nlp_g").jacobian()(z, p, g2)[0]
+    assert np.allclose(np.array(g2).ravel(), g, rtol=1e-13, atol=1e-13)
+    jac, reference = np.array(ca.densify(jac)), np.array(ca.densify(reference))
+    assert np.abs(reference).max() > 1.0
+    assert np.allclose(jac, reference, rtol=1e-10, atol=1e-10 * np.abs(reference).max())

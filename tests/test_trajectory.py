@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from deltacourse import DeltaRobot, UnreachableError
+from deltacourse.dmoc import on_curve
 from deltacourse.trajectory import (
     acceleration_bounds,
     dmoc,
@@ -333,6 +334,25 @@ def test_dmoc_converges_on_the_spiral(robot, spiral_joint, reference_times):
     traj = dmoc(robot, spiral_joint, n=200)
     assert traj.converged, traj.message
     assert traj.total_time == pytest.approx(reference_times[("spiral", 1000)], rel=0.005)
+
+
+def test_dmoc_reuses_the_program_of_its_size(robot, spiral_joint, helix_joint):
+    """The free-node NLP of one n is built once: the helix after the spiral, at other torque limits, only
+    solves (cache hits, nothing built) and gets what a freshly built program gives."""
+    programs = on_curve._window_program
+    dmoc(robot, spiral_joint, n=40)
+    before = programs.cache_info()
+    reused = dmoc(robot, helix_joint, n=40, tau_max=0.8 * robot.tau_max)
+    after = programs.cache_info()
+    assert after.misses == before.misses and after.hits == before.hits + reused.info["solution"].rounds
+    programs.cache_clear()
+    fresh = dmoc(robot, helix_joint, n=40, tau_max=0.8 * robot.tau_max)
+    assert programs.cache_info().misses == 1
+    assert reused.converged and fresh.converged
+    assert reused.total_time == pytest.approx(fresh.total_time, rel=1e-9)
+    assert np.allclose(reused.s, fresh.s, rtol=1e-9, atol=1e-12)
+    assert np.allclose(reused.tau, fresh.tau, rtol=1e-9, atol=1e-9 * robot.tau_max)
+    assert np.max(np.abs(reused.tau)) <= 0.8 * robot.tau_max * (1 + 1e-6)  # the new limits, not the old
 
 
 def test_dmoc_random_paths(robot, smooth_random_paths):

@@ -183,13 +183,24 @@ class DiscreteMechanics:
         qdot0, qdotn : velocities at the ends (zero: rest to rest)
         """
         n = H.shape[1]
-        if U.shape[1] not in (n, n + 1):
-            raise ValueError(f"U must have n = {n} or n + 1 columns, got {U.shape[1]}")
         z = ca.DM.zeros(self.dof)
         v0 = z if qdot0 is None else ca.DM(qdot0)
         vn = z if qdotn is None else ca.DM(qdotn)
         # each interval's D1 Ld and D2 Ld once (both of its nodes' equations use them)
         d1, d2 = self.interval_function.map(n)(Q[:, :-1], Q[:, 1:], H)
+        return self.residuals_from_gradients(d1, d2, U, H, self.D2L(Q[:, 0], v0), self.D2L(Q[:, n], vn))
+
+    def residuals_from_gradients(self, d1, d2, U, H, p_start, p_end):
+        """The matrix of :meth:`residual_matrix` from the gradients of the discrete Lagrangian.
+
+        ``d1`` and ``d2`` (``dof x n``) hold ``D1 ℒ_d`` and ``D2 ℒ_d`` of every interval, ``p_start``
+        and ``p_end`` the continuous momenta ``dL/dqdot`` at the two ends; ``U`` and ``H`` as there.
+        The solvers that compute the gradients their own way (from fitted coefficients on fixed
+        nodes, on local interpolants of a curve) assemble the equations here.
+        """
+        n = H.shape[1]
+        if U.shape[1] not in (n, n + 1):
+            raise ValueError(f"U must have n = {n} or n + 1 columns, got {U.shape[1]}")
         half = ca.repmat(H, self.dof, 1) / 2
         if U.shape[1] == n + 1:
             # trapezoid: f+_{k-1} = (h_{k-1}/2) u_k and f-_k = (h_k/2) u_k, i.e. (5.52) with
@@ -197,8 +208,8 @@ class DiscreteMechanics:
             f_minus, f_plus = half * U[:, :n], half * U[:, 1:]
         else:
             f_minus = f_plus = half * U  # (5.61)
-        first = self.D2L(Q[:, 0], v0) + d1[:, 0] + f_minus[:, 0]  # (5.57)
-        last = -self.D2L(Q[:, n], vn) + d2[:, n - 1] + f_plus[:, n - 1]  # (5.58)
+        first = p_start + d1[:, 0] + f_minus[:, 0]  # (5.57)
+        last = -p_end + d2[:, n - 1] + f_plus[:, n - 1]  # (5.58)
         if n < 2:
             return ca.horzcat(first, last)
         mid = d2[:, : n - 1] + d1[:, 1:] + f_plus[:, : n - 1] + f_minus[:, 1:]  # (5.52)

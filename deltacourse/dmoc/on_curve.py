@@ -3,13 +3,19 @@
 Two minimum-time problems from rest to rest: :func:`solve_fixed_nodes`, the configurations fixed at
 given nodes and only the controls and steps free, and :func:`solve_on_path`, the nodes free on the
 curve with one common step. :func:`deltacourse.trajectory.dmoc` uses both for the Delta robot.
+
+:func:`solve_on_path` keeps what it builds: the NLP of one round, for every problem of the same size,
+is built once (:func:`_window_program`) with everything that changes -- the local interpolants of the
+curve, the end nodes, the limits, the scales -- as its parameters, so later rounds and later calls only
+solve. The derivatives of one interval are taken symbolically once per Lagrangian
+(:func:`_interval_on_curve`) and give the constraints' Jacobian (:func:`_window_jacobian`).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import casadi as ca
@@ -20,9 +26,12 @@ from .discrete import DiscreteMechanics, _mechanics, discrete_inverse_dynamics
 from .solution import (
     _BOUND_SHRINK,
     DMOCSolution,
+    _call_ipopt,
     _frozen,
     _increasing_nodes,
+    _ipopt_options,
     _limit_vector,
+    _options_key,
     _run_ipopt,
     _solution,
 )
@@ -34,6 +43,14 @@ __all__ = ["solve_fixed_nodes", "solve_on_path"]
 _WINDOW_DEGREE = 9
 #: a window counts as active when a node ends this close to its edge (in units of the half-width)
 _WINDOW_EDGE = 0.98
+#: how far the windows of the first and the last interior node reach towards the fixed end nodes (a fraction
+#: of the gap; the windows between two free nodes reach half-way): the optimum often moves the node next to an
+#: end by more than half its gap, and a window that held it back took another round (helix, n = 200)
+_END_REACH = 0.7
+#: intervals per call of the interval functions of a window round (:func:`_over_intervals`): one SX function
+#: of ten intervals, their operations inlined, runs 1.5 to 2 times as fast per interval as ten calls of the
+#: function of one interval (the processor overlaps the independent intervals' work), with identical results
+_CHUNK = 10
 
 
 def _step_coefficients(sys: DiscreteMechanics, q: np.ndarray, hg: np.ndarray):
@@ -74,21 +91,12 @@ def _step_coefficients(sys: DiscreteMechanics, q: np.ndarray, hg: np.ndarray):
 def _residual_matrix_fixed(sys: DiscreteMechanics, q: np.ndarray, coef, U, H):
     """The DMOC constraints (5.52), (5.57), (5.58) on fixed nodes from the step coefficients."""
     (a1, b1, c1), (a2, b2, c2) = coef
-    n = H.shape[1]
     dof = q.shape[1]
     Hd = ca.repmat(H, dof, 1)
     d1 = ca.DM(a1) / Hd + ca.DM(b1) + ca.DM(c1) * Hd  # D1 ℒ_d(q_k, q_{k+1}, h_k), dof x n
     d2 = ca.DM(a2) / Hd + ca.DM(b2) + ca.DM(c2) * Hd  # D2 ℒ_d(q_k, q_{k+1}, h_k)
-    if U.shape[1] == n + 1:  # node controls, trapezoidal forces
-        f_minus, f_plus = Hd / 2 * U[:, :n], Hd / 2 * U[:, 1:]
-    else:
-        f_minus = f_plus = Hd / 2 * U
-    p0 = ca.DM(sys.D2L(q[0], np.zeros(dof)))
-    pn = ca.DM(sys.D2L(q[-1], np.zeros(dof)))
-    first = p0 + d1[:, 0] + f_minus[:, 0]
-    last = -pn + d2[:, n - 1] + f_plus[:, n - 1]
-    mid = d2[:, : n - 1] + f_plus[:, : n - 1] + d1[:, 1:] + f_minus[:, 1:]
-    return ca.horzcat(first, mid, last)
+    rest = np.zeros(dof)
+    return sys.residuals_from_gradients(d1, d2, U, H, sys.D2L(q[0], rest), sys.D2L(q[-1], rest))
 
 
 def solve_fixed_nodes(
@@ -295,12 +303,18 @@ def solve_on_path(
     (tight curves, the ends) without anybody placing them there.
 
     How ``f`` enters the NLP: node ``k`` may move inside a window around its starting value that
-    reaches half-way to each neighbour, so the nodes stay ordered; on that window ``f`` is replaced by
+    reaches half-way to each neighbour, so the nodes stay ordered, and :data:`_END_REACH` of the way to
+    an end of the path, which does not move; on that window ``f`` is replaced by
     a Chebyshev interpolant of degree 9 that matches ``f`` to 1e-10 of its range (a window where it
     does not, e.g. across the knots of a spline that is only C², is halved until it does), which is
     smooth and cheap to differentiate. If a node ends on the edge of its window, the windows are
     centred on the new nodes and the NLP is solved again from that point (at most ``max_rounds``
     times). The returned ``q`` are ``f(s_k)`` themselves and ``max_residual`` is measured with them.
+
+    The NLP of a round is built once for each structure -- the Lagrangian, ``n``, ``equal_steps`` and
+    the IPOPT options -- and kept for the next rounds and calls (the 16 most recent structures): the
+    interpolants, the end nodes, ``u_max`` and the scales are its parameters. A repeated call then only
+    solves, and ``build_time`` is the few milliseconds of the interpolants.
 
     Parameters
     ----------
@@ -388,32 +402,169 @@ def _window_round(sys, curve, q_ends, s, u, h, umax, h_ref, t_guess, equal_steps
     """One NLP of :func:`solve_on_path`: every interior node inside a window around its current place.
 
     Node ``k`` sits at ``mid_k + half_k x_k`` with ``|x_k| <= 1`` on a Chebyshev interpolant of the
-    curve; the controls are scaled by ``u_max``, the step(s) by ``h_ref``. Returns the new nodes,
-    controls and steps, IPOPT's statistics, whether a node ended on the edge of its window, and the
-    (build, solve) times.
+    curve; the controls are scaled by ``u_max``, the step(s) by ``h_ref``. The program comes from
+    :func:`_window_program` (built once per structure); the interpolants and the scales are its parameters.
+    Returns the new nodes, controls and steps, IPOPT's statistics, whether a node ended on the edge of its
+    window, and the (build, solve) times.
     """
     n, dof = len(s) - 1, q_ends.shape[1]
     t_build = time.perf_counter()
     gaps = np.diff(s)
     lo, hi = s[1:-1] - gaps[:-1] / 2, s[1:-1] + gaps[1:] / 2
+    lo[0], hi[-1] = s[1] - _END_REACH * gaps[0], s[-2] + _END_REACH * gaps[-1]  # the ends stay where they are
     coef, degree, lo, hi = _window_interpolants(curve, s[1:-1], lo, hi, tol)
     mid, half = (lo + hi) / 2, (hi - lo) / 2
-    var = Variables.of(x=(1, n - 1), u=((dof, n), umax[:, None]), h=((1, 1 if equal_steps else n), h_ref))
-    xv, v = var.symbols(ca.MX)
-    cheb = _clenshaw_function(degree, dof).map(n - 1)
-    Q = ca.horzcat(ca.DM(q_ends[0]), cheb(v["x"], ca.DM(np.concatenate(list(coef), axis=1))), ca.DM(q_ends[1]))
-    H = ca.repmat(v["h"], 1, n) if equal_steps else v["h"]
-    g = ca.vec(sys.residual_matrix(Q, v["u"], H) / ca.DM(np.repeat(h_ref * umax[:, None], n + 1, axis=1)))
-    f = ca.sum2(H) / t_guess
+    program = _cached_window_program(sys, n, degree, equal_steps, ipopt_options)
+    ends = np.zeros((2, degree + 1, dof))
+    ends[:, 0] = q_ends  # the fixed end nodes: constant interpolants, at x = 0
+    interpolants = np.concatenate([ends[:1], coef, ends[1:]])
+    par = {"coef": np.concatenate(list(interpolants), axis=1), "u_max": umax, "h_ref": h_ref, "t_guess": t_guess}
+    var = _window_variables(n, dof, equal_steps, umax[:, None], h_ref)
     guess = var.pack({"x": (s[1:-1] - mid) / half, "u": u.T, "h": h[:1] if equal_steps else h})
     lower = var.pack({"x": -1.0, "u": -_BOUND_SHRINK, "h": 0.01}, scaled=True)  # in the solver's units
     upper = var.pack({"x": 1.0, "u": _BOUND_SHRINK, "h": 100.0}, scaled=True)
     build = time.perf_counter() - t_build
-    sol_x, stats, t_nlp, t_solve = _run_ipopt(xv, f, g, guess, lower, upper, ipopt_options)
+    sol_x, stats, t_solve = _call_ipopt(program.solver, guess, lower, upper, program.parameters.pack(par))
     sol = var.unpack(sol_x)
     xk = np.clip(sol["x"][0], -1.0, 1.0)
     s = np.concatenate([s[:1], mid + half * xk, s[-1:]])
     u = np.clip(sol["u"].T, -umax, umax)
     h = np.full(n, sol["h"][0, 0]) if equal_steps else sol["h"][0]
     edge = bool(np.any(np.abs(xk) >= _WINDOW_EDGE))
-    return s, u, h, stats, edge, (build + t_nlp, t_solve)
+    return s, u, h, stats, edge, (build, t_solve)
+
+
+# ============================================================================ the program of a window round
+def _window_variables(n: int, dof: int, equal_steps: bool, u_scale=1.0, h_scale=1.0) -> Variables:
+    """The unknowns of a window round: the nodes' places ``x`` in their windows, the controls, the step(s).
+
+    The program is built in the solver's units (unit scales, the real scales enter as parameters); the
+    guesses and the solution are packed and unpacked with the real ones, ``u_max`` and ``h_ref``.
+    """
+    return Variables.of(x=(1, n - 1), u=((dof, n), u_scale), h=((1, 1 if equal_steps else n), h_scale))
+
+
+def _window_parameters(n: int, dof: int, degree: int) -> Variables:
+    """The parameters of a window round: the interpolants of all ``n + 1`` nodes side by side (``coef``, the
+    fixed ends as constants), the torque limits, the reference step and the guessed total time (the scales)."""
+    return Variables.of(coef=(degree + 1, dof * (n + 1)), u_max=(dof, 1), h_ref=(1, 1), t_guess=(1, 1))
+
+
+@dataclass(frozen=True, eq=False)
+class _WindowProgram:
+    """A built window round: the IPOPT solver and the layout of its parameters."""
+
+    solver: ca.Function
+    parameters: Variables
+
+
+def _cached_window_program(sys: DiscreteMechanics, n: int, degree: int, equal_steps: bool, ipopt_options):
+    """The program of :func:`_window_program` for these options: from the cache unless an option value
+    cannot be hashed (then built for this call only)."""
+    key = _options_key(ipopt_options)
+    if key is None:
+        return _window_program.__wrapped__(sys, n, degree, equal_steps, tuple(ipopt_options.items()))
+    return _window_program(sys, n, degree, equal_steps, key)
+
+
+@lru_cache(maxsize=16)
+def _window_program(sys: DiscreteMechanics, n: int, degree: int, equal_steps: bool, options: tuple) -> _WindowProgram:
+    """The NLP of a window round with ``n`` intervals, built once and kept for every later round and call.
+
+    Everything that changes from round to round and from problem to problem -- the windows' interpolants,
+    the end nodes, the torque limits and the scales -- is a parameter (:func:`_window_parameters`), so the
+    second round of a problem and every later problem of the same structure (the mechanics ``sys``, ``n``,
+    the degree, ``equal_steps`` and the IPOPT ``options``, as items) only solve; building takes about as
+    long as one solve. The constraints' Jacobian is :func:`_window_jacobian`.
+    """
+    dof = sys.dof
+    var = _window_variables(n, dof, equal_steps)
+    z, _ = var.symbols(ca.MX)
+    p, par = _window_parameters(n, dof, degree).symbols(ca.MX)
+    C = par["coef"]
+    rest = ca.DM.zeros(dof)
+    momenta = (sys.D2L(C[0, :dof].T, rest), sys.D2L(C[0, -dof:].T, rest))  # of the ends, at rest
+    scale = ca.repmat(par["h_ref"] * par["u_max"], 1, n + 1)  # each residual in units of h_ref u_max
+
+    def motion(w):
+        """The solver's vector as the nodes' window places (the ends at 0), the controls and the steps."""
+        b = var.split(w)
+        H = (ca.repmat(b["h"], 1, n) if equal_steps else b["h"]) * par["h_ref"]
+        return ca.horzcat(0, b["x"], 0), b["u"] * ca.repmat(par["u_max"], 1, n), H
+
+    def constraints(d, U, H):
+        """The scaled DMOC equations from every interval's gradients ``d`` (2 dof x n)."""
+        return ca.vec(sys.residuals_from_gradients(d[:dof, :], d[dof:, :], U, H, *momenta) / scale)
+
+    gradients, tangents = _interval_on_curve(sys, degree)
+    X, U, H = motion(z)
+    intervals = (X[:, :-1], X[:, 1:], H, C[:, :-dof], C[:, dof:])  # with the interpolants at both ends
+    g = constraints(_over_intervals(gradients, n, intervals)[0], U, H)
+    opts = _ipopt_options(dict(options))
+    jac_g = _window_jacobian(z, motion, constraints, _over_intervals(tangents, n, intervals))
+    opts["jac_g"] = ca.Function("jac_g", [z, p], jac_g, ["x", "p"], ["g", "jac_g_x"])
+    nlp = {"x": z, "p": p, "f": ca.sum2(H) / par["t_guess"], "g": g}
+    return _WindowProgram(ca.nlpsol("dmoc_on_path", "ipopt", nlp, opts), _window_parameters(n, dof, degree))
+
+
+def _window_jacobian(z, motion, constraints, tangents) -> list:
+    """The constraints and their Jacobian at ``z`` from each interval's derivatives (:func:`_interval_on_curve`).
+
+    The constraints are linear in the interval gradients ``d``. Replace each ``d`` by its tangent at ``z``,
+    ``d + d_xa dx_a + d_xb dx_b + d_h dh`` for a move ``w - z``: the constraints keep their value and their
+    derivative at ``z``, and CasADi differentiates this linear model of them at almost no cost.
+    """
+    d, d_xa, d_xb, d_h = tangents
+    X, _, H = motion(z)
+    w = ca.MX.sym("w", z.shape[0])
+    Xw, Uw, Hw = motion(w)
+    rows = d.shape[0]
+    move = (ca.repmat(Xw[:, :-1] - X[:, :-1], rows, 1), ca.repmat(Xw[:, 1:] - X[:, 1:], rows, 1))
+    linear = constraints(d + d_xa * move[0] + d_xb * move[1] + d_h * ca.repmat(Hw - H, rows, 1), Uw, Hw)
+    return ca.substitute([linear, ca.jacobian(linear, w)], [w], [z])  # at w = z, in one graph
+
+
+@lru_cache(maxsize=8)
+def _interval_on_curve(sys: DiscreteMechanics, degree: int) -> tuple:
+    """One interval of a window round, its end nodes on their interpolants, and its derivatives.
+
+    ``gradients(x_a, x_b, h, c_a, c_b) -> d``: the nodes ``q = sum_j c_j T_j(x)`` at the places ``x_a``,
+    ``x_b`` of the interpolants ``c_a``, ``c_b`` (:func:`_clenshaw_function`), and ``d``, the gradients
+    ``D1 ℒ_d`` and ``D2 ℒ_d`` stacked (2 dof). ``tangents`` returns ``d`` and its derivatives with respect
+    to ``x_a``, ``x_b`` and ``h``, differentiated symbolically once per Lagrangian: CasADi's own
+    differentiation of the mapped ``gradients`` evaluates four dense directions per interval (three colours
+    of the nodes and the step) and takes about 1.4 times as long. Each comes with its version for
+    :data:`_CHUNK` intervals (:func:`_over_intervals`).
+    """
+    dof = sys.dof
+    xa, xb, h = ca.SX.sym("xa"), ca.SX.sym("xb"), ca.SX.sym("h")
+    ca_, cb = ca.SX.sym("ca", degree + 1, dof), ca.SX.sym("cb", degree + 1, dof)
+    cheb = _clenshaw_function(degree, dof)
+    d = ca.vertcat(*sys.interval_function(cheb(xa, ca_), cheb(xb, cb), h))
+    args = [xa, xb, h, ca_, cb]
+    gradients = ca.Function("interval_on_curve", args, [d])
+    tangents = ca.Function("interval_tangents", args, [d, *(ca.jacobian(d, arg) for arg in (xa, xb, h))])
+    return tuple((f, _chunk_of(f, _CHUNK)) for f in (gradients, tangents))
+
+
+def _chunk_of(f: ca.Function, k: int) -> ca.Function:
+    """The SX function ``f`` of one interval for ``k`` intervals side by side, its operations inlined."""
+    args = [ca.SX.sym(f.name_in(i), f.size1_in(i), k * f.size2_in(i)) for i in range(f.n_in())]
+    return ca.Function(f"{f.name()}_{k}", args, f.map(k).call(args))
+
+
+def _over_intervals(functions: tuple, n: int, args) -> list:
+    """The outputs of one interval's function for ``n`` intervals side by side (one column block each).
+
+    ``functions`` is the function and its version for :data:`_CHUNK` intervals (:func:`_chunk_of`), mapped
+    over the first ``n // _CHUNK`` chunks; the remaining intervals go one by one.
+    """
+    single, chunk = functions
+    widths = [single.size2_in(i) for i in range(single.n_in())]
+    full = n - n % _CHUNK
+    parts = []
+    if full:
+        parts.append(chunk.map(full // _CHUNK).call([a[:, : full * w] for a, w in zip(args, widths)]))
+    if n > full:
+        parts.append(single.map(n - full).call([a[:, full * w :] for a, w in zip(args, widths)]))
+    return [ca.horzcat(*outputs) for outputs in zip(*parts)]

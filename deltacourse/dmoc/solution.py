@@ -45,7 +45,9 @@ class DMOCSolution:
     solve_time : float
         Wall time of the IPOPT call in s.
     build_time : float
-        Wall time to build the NLP (symbolic expressions, derivatives, solver) in s.
+        Wall time to build the NLP (symbolic expressions, derivatives, solver) in s; for
+        :func:`solve_on_path`, whose programs are kept, only the preparation of its parameters when the
+        program of that size was built before.
     max_residual : float
         Largest absolute DMOC equality-constraint residual at the returned point (N·m·s for the
         Delta: momentum units).
@@ -110,15 +112,32 @@ def _ipopt_options(user: Mapping | None) -> dict:
     return opts
 
 
+def _options_key(user: Mapping | None) -> tuple | None:
+    """The caller's IPOPT options as a sorted tuple of items, a key for a cache of built solvers; None if a
+    value cannot be hashed. Options that are not a mapping raise the ValueError of :func:`_ipopt_options`."""
+    _ipopt_options(user)
+    try:
+        key = tuple(sorted(dict(user or {}).items()))
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
 def _run_ipopt(x, f, g, x0, lbx, ubx, ipopt_options):
     """Build and call IPOPT; return (x*, stats, build_time, solve_time)."""
     t0 = time.perf_counter()
     solver = ca.nlpsol("dmoc", "ipopt", {"x": x, "f": f, "g": g}, _ipopt_options(ipopt_options))
-    t1 = time.perf_counter()
-    res = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0)
-    t2 = time.perf_counter()
-    stats = solver.stats()
-    return np.array(res["x"]).ravel(), stats, t1 - t0, t2 - t1
+    xs, stats, solve_time = _call_ipopt(solver, x0, lbx, ubx)
+    return xs, stats, time.perf_counter() - t0 - solve_time, solve_time
+
+
+def _call_ipopt(solver: ca.Function, x0, lbx, ubx, p=None):
+    """Call a built IPOPT solver (equality constraints ``g = 0``, parameters ``p``); return (x*, stats, solve_time)."""
+    t0 = time.perf_counter()
+    res = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, p=np.zeros(0) if p is None else p)
+    solve_time = time.perf_counter() - t0
+    return np.array(res["x"]).ravel(), solver.stats(), solve_time
 
 
 def _finite_vector(x, name: str, dof: int | None = None) -> np.ndarray:

@@ -29,8 +29,14 @@ __all__ = ["dmoc"]
 #: of the Lagrangian approximated by L-BFGS. The exact Hessian of the DEL equations holds third derivatives
 #: of the forward kinematics; on the thesis' paths it costs several times more per iteration than the few
 #: iterations it saves, and both reach the same optimum (``benchmarks/interactive.py``). The bound multipliers
-#: start at ``mu / slack``, as in SPPTO.
-FREE_NODES_IPOPT_OPTIONS: dict = {"hessian_approximation": "limited-memory", "bound_mult_init_method": "mu-based"}
+#: start at ``mu / slack``, as in SPPTO. IPOPT's own scaling is off: the program is scaled to order one
+#: already, and IPOPT would evaluate the Jacobian once more only to find nothing to scale (the iterates are
+#: the same).
+FREE_NODES_IPOPT_OPTIONS: dict = {
+    "hessian_approximation": "limited-memory",
+    "bound_mult_init_method": "mu-based",
+    "nlp_scaling_method": "none",
+}
 
 
 def dmoc(
@@ -45,7 +51,8 @@ def dmoc(
     * ``nodes="free"`` (default): :func:`deltacourse.dmoc.solve_along_path`. ``n`` intervals of
       one common time step ``h`` -- the thesis' unknowns are the torques and ``h`` -- with the
       configurations on the path, ``q_k = f(s_k)``, and the ``s_k`` free. The nodes crowd where
-      the motion is slow.
+      the motion is slow. The NLP of each ``n`` is built once and kept: a second call with the same
+      ``n`` (any path, any limits) only solves.
     * ``nodes="fixed"``: :func:`deltacourse.dmoc.solve_path`. The configurations are fixed at
       ``n + 1`` equally spaced points of the path and every interval has its own step ``h_k``.
       On paths whose optimal torques jump often, the interval torques pick up an alternating
@@ -67,8 +74,8 @@ def dmoc(
         Symmetric torque limit (default: the robot's).
     warm_start : bool
         Start from :func:`phase_plane` (``"free"``: its timing on ``max(1000, 10 n)`` points, the
-        nodes at equal times; ``"fixed"``: its time steps on the same nodes). Otherwise from the
-        solvers' own quick phase-plane sweep.
+        nodes at equal times, and its torques; ``"fixed"``: its time steps on the same nodes).
+        Otherwise from the solvers' own quick phase-plane sweep.
     nodes : {"free", "fixed"}
     **kw
         Passed on: ``equal_steps``, ``max_rounds``, ``ipopt_options`` (``"free"``);
@@ -102,7 +109,7 @@ def dmoc(
             raise ValueError(f"dmoc(nodes='free') takes no {', '.join(wrong)}")
         if warm_start:
             ref = phase_plane(robot, jp, n=grid, tau_max=tmax)  # on the grid of the check
-            kw["timing"] = (ref.t, ref.s)
+            kw["timing"], kw["torques"] = (ref.t, ref.s), ref.tau
         else:
             PathDynamics.on_grid(robot, jp, grid, tmax)
         sol = _solve_free(robot, jp, n, tau_max=tmax, **kw)
@@ -269,6 +276,7 @@ def _solve_free(
     n: int,
     tau_max=None,
     timing=None,
+    torques=None,
     equal_steps: bool = True,
     max_rounds: int = 10,
     ipopt_options: Mapping | None = None,
@@ -282,10 +290,15 @@ def _solve_free(
     Compare :func:`_solve_fixed`, where the nodes are fixed at given ``s_k`` and every interval has
     its own step.
 
-    Start: the nodes at equal times of a reference timing, ``s(k T / n)``, and the torques from
-    :func:`discrete_inverse_dynamics` on them. The timing is ``timing = (t, s)`` if given (the
-    course passes the phase-plane solution), else a quick forward/backward sweep of the phase plane
-    on 1000 equally spaced points.
+    Start: the nodes at equal times of a reference timing, ``s(k T / n)``. The timing is
+    ``timing = (t, s)`` if given (the course passes the phase-plane solution), else a quick
+    forward/backward sweep of the phase plane on 1000 equally spaced points. The torque of an interval
+    starts as the mean of the reference's ``torques`` at its two ends if they are given, else from
+    :func:`discrete_inverse_dynamics` on the starting nodes. The reference's torques are smooth and
+    within the limits; the least-squares torques on given nodes alternate from interval to interval
+    (see :func:`deltacourse.dmoc.solve_fixed_nodes`) and, clipped to the limits, leave the DEL
+    equations far from satisfied: IPOPT needs about a fifth more iterations from them (measured on the
+    spiral, the helix and random paths, n = 11 to 100).
 
     Parameters
     ----------
@@ -297,6 +310,8 @@ def _solve_free(
         Torque limits; default ``robot.tau_max``.
     timing : (t, s) arrays, optional
         A reference timing of the path (increasing ``t`` from 0, ``s`` from 0 to the length).
+    torques : array_like (len(t), 3), optional
+        The reference's torques at the instants ``t`` of ``timing``.
     equal_steps, max_rounds, ipopt_options
         As in :func:`deltacourse.dmoc.solve_on_path`.
 
@@ -310,6 +325,8 @@ def _solve_free(
     n = int(n)
     tmax = _limit_vector(robot.tau_max if tau_max is None else tau_max, 3, "tau_max")
     length = float(joint_path.length)
+    if torques is not None and timing is None:
+        raise ValueError("torques need the timing they belong to")
     if timing is None:
         sf = np.linspace(0.0, length, 1001)
         qf, dqf, ddqf = _joint_path_values(joint_path, sf)
@@ -321,7 +338,8 @@ def _solve_free(
             raise ValueError("timing must be two arrays (t, s) of the same length, t increasing, s non-decreasing")
         if not (abs(sf[0]) <= 1e-9 * length and abs(sf[-1] - length) <= 1e-9 * length):
             raise ValueError(f"timing's s must run from 0 to the path's length {length}")
-    s0 = np.interp(np.linspace(0.0, tf[-1], n + 1), tf, sf)
+    t0 = np.linspace(0.0, tf[-1], n + 1)
+    s0 = np.interp(t0, tf, sf)
     s0[0], s0[-1] = 0.0, length
     if not np.all(np.diff(s0) > 0):
         raise ValueError("the reference timing stands still somewhere: its equal-time nodes coincide")
@@ -331,10 +349,20 @@ def _solve_free(
         s0,
         tmax,
         tf[-1] / n,
+        u_guess=None if torques is None else _interval_torques(torques, tf, t0),
         equal_steps=equal_steps,
         max_rounds=max_rounds,
         ipopt_options=_with_free_node_defaults(ipopt_options),
     )
+
+
+def _interval_torques(torques, t: np.ndarray, t_nodes: np.ndarray) -> np.ndarray:
+    """The mean of the reference ``torques`` (given at the instants ``t``) at the two ends of every interval."""
+    tau = np.asarray(torques, dtype=float)
+    if tau.shape != (len(t), 3) or not np.all(np.isfinite(tau)):
+        raise ValueError(f"torques must be finite with shape ({len(t)}, 3), one row per instant of timing")
+    at_nodes = np.column_stack([np.interp(t_nodes, t, tau[:, i]) for i in range(3)])
+    return 0.5 * (at_nodes[:-1] + at_nodes[1:])
 
 
 def _with_free_node_defaults(ipopt_options):

@@ -95,30 +95,32 @@ def _switching_curve(lo, hi, xcap, h):
         ok = (denom > 0) & np.isfinite(lo[:, :, 0])
         A = np.where(ok, (1.0 / h2[:, None]) / denom, 0.0)
         B = np.where(ok, -lo[:, :, 0] / denom, np.inf)
+    # the sweeps run in plain Python on one list of floats per interval and coefficient (few objects for
+    # the garbage collector); an inactive line (-inf, 0) or (inf, 0) evaluates to -inf or inf and never binds
     A_l, B_l, st = A.tolist(), B.tolist(), static.tolist()
     K = [0.0] * (n + 1)
     for k in range(n - 1, -1, -1):
         kn = K[k + 1]
-        K[k] = max(0.0, min(st[k], min(a * kn + bb for a, bb in zip(A_l[k], B_l[k]))))
+        K[k] = max(0.0, min(st[k], min([a * kn + bb for a, bb in zip(A_l[k], B_l[k])])))
     # forward integration, clipped to K
-    lo_l = [[(a, bb) for a, bb in row if a > -np.inf] for row in lo.tolist()]
-    hi_l = [[(a, bb) for a, bb in row if a < np.inf] for row in hi.tolist()]
+    lo_a, lo_b, hi_a, hi_b = (lines[:, :, i].tolist() for lines in (lo, hi) for i in (0, 1))
+    h2_l = h2.tolist()
     x = [0.0] * (n + 1)
     u = [0.0] * n
     decel = [False] * n
     worst = 0.0
     for k in range(n):
         xk = x[k]
-        u_torque = min((a + bb * xk for a, bb in hi_l[k]), default=np.inf)
-        u_back = (K[k + 1] - xk) / h2[k]
-        u_low = max((a + bb * xk for a, bb in lo_l[k]), default=-np.inf)
+        u_torque = min([a + bb * xk for a, bb in zip(hi_a[k], hi_b[k])])
+        u_back = (K[k + 1] - xk) / h2_l[k]
+        u_low = max([a + bb * xk for a, bb in zip(lo_a[k], lo_b[k])])
         uk = min(u_torque, u_back)
         decel[k] = u_back <= u_torque
         if uk < u_low:  # only by rounding: x_k <= K_k guarantees a feasible step
             worst = max(worst, u_low - uk)
             uk = u_low
-        y = min(max(xk + h2[k] * uk, 0.0), K[k + 1])
-        u[k] = (y - xk) / h2[k]
+        y = min(max(xk + h2_l[k] * uk, 0.0), K[k + 1])
+        u[k] = (y - xk) / h2_l[k]
         x[k + 1] = y
     return np.array(x), np.array(u), np.array(decel), np.array(K), worst
 
