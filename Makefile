@@ -64,10 +64,11 @@ book-strict: $(STAMP)
 XDIST := -n 2 --dist loadfile
 
 # one pytest run for the unit tests, the doctests and the notebooks, so that neither core idles between them
-# (the notebooks, the longest files, first); the notebooks execute as the book executes them, and the next
-# make book uses their outputs (tools/stale.py)
+# (the notebooks, the longest files, first: xdist would otherwise order the files by their number of tests and
+# leave long notebooks for the end); the notebooks execute as the book executes them, and the next make book
+# uses their outputs (tools/stale.py)
 test: $(STAMP)
-	$(PY) -m pytest $(XDIST) -p no:cacheprovider notebooks tests deltacourse tools
+	$(PY) -m pytest $(XDIST) --no-loadscope-reorder -p no:cacheprovider notebooks tests deltacourse tools
 	@$(MAKE) --no-print-directory no-strays
 
 unit: $(STAMP)
