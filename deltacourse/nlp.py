@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-__all__ = ["Block", "Variables"]
+__all__ = ["Block", "Variables", "options_key"]
 
 
 @dataclass(frozen=True)
@@ -153,3 +153,20 @@ class Variables:
             out[b.name] = x[k : k + b.size].reshape(b.shape, order="F") * b.scale_array()
             k += b.size
         return out
+
+
+def options_key(options: Mapping | None) -> tuple | None:
+    """Solver options as a sorted tuple of items, a key for a cache of built solvers; ``None`` if a value
+    cannot be hashed (such a solver is built anew every time).
+
+    >>> options_key({"tol": 1e-8, "max_iter": 100})
+    (('max_iter', 100), ('tol', 1e-08))
+    >>> options_key(None), options_key({"x": [1]})
+    ((), None)
+    """
+    try:
+        key = tuple(sorted(dict(options or {}).items()))
+        hash(key)
+    except TypeError:
+        return None
+    return key

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..nlp import options_key
 from .discrete import DiscreteMechanics, del_residuals
 
 __all__ = ["DMOCSolution", "DEFAULT_IPOPT_OPTIONS"]
@@ -116,12 +117,7 @@ def _options_key(user: Mapping | None) -> tuple | None:
     """The caller's IPOPT options as a sorted tuple of items, a key for a cache of built solvers; None if a
     value cannot be hashed. Options that are not a mapping raise the ValueError of :func:`_ipopt_options`."""
     _ipopt_options(user)
-    try:
-        key = tuple(sorted(dict(user or {}).items()))
-        hash(key)
-    except TypeError:
-        return None
-    return key
+    return options_key(user)
 
 
 def _run_ipopt(x, f, g, x0, lbx, ubx, ipopt_options):

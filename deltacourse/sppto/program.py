@@ -48,7 +48,7 @@ import casadi as ca
 import numpy as np
 
 from ..dmoc import DEFAULT_IPOPT_OPTIONS, _ipopt_options
-from ..nlp import Variables
+from ..nlp import Variables, options_key
 from ..planning import hull_support_terms
 from ..robot import DeltaRobot
 from .guesses import _init_lines
@@ -411,22 +411,10 @@ def _cached_nlp(problem: SPPTOProblem, n: int) -> tuple[SPPTONLP, bool]:
     Options that cannot be hashed (e.g. a list value) build a new program every time.
     """
     args = (problem.robot, n, _structure(problem), problem.equal_steps, problem.step_ratio, problem.avoid)
-    opts = _hashable_options(problem.ipopt_options)
+    opts = options_key(problem.ipopt_options)
     if opts is None:
         return _build(*args, tuple(problem.ipopt_options.items())), True
     return _NLP_CACHE.get((*args, opts), lambda: _build(*args, opts))
-
-
-def _hashable_options(opts: Mapping | None) -> tuple | None:
-    """The IPOPT options as a sorted tuple of items, or None if they cannot be hashed."""
-    if opts is None:
-        return ()
-    try:
-        key = tuple(sorted(opts.items()))
-        hash(key)
-    except TypeError:
-        return None
-    return key
 
 
 # ============================================================================ solving
