@@ -103,13 +103,15 @@ def take_executed(build: Path, hashes: dict[str, str]) -> list[Path]:
     Every saved notebook is used once: taken or thrown away.
     """
     folder, taken = build / EXECUTED, []
-    for record in sorted(folder.glob("*.json")) if folder.is_dir() else ():
+    records = sorted(folder.glob("*.json")) if folder.is_dir() else []
+    cache = get_cache(build / CACHE) if records else None
+    for record in records:
         src, executed = NOTEBOOKS / f"{record.stem}.ipynb", record.with_suffix(".ipynb")
         state = json.loads(record.read_text())
         seconds = state.pop("seconds", None)
         if src.exists() and executed.exists() and state == notebook_state(src, src.read_bytes(), hashes):
             bundle = CacheBundleIn(nbformat.read(executed, as_version=4), str(src), data={"execution_seconds": seconds})
-            get_cache(build / CACHE).cache_notebook_bundle(bundle, check_validity=False, overwrite=True)
+            cache.cache_notebook_bundle(bundle, check_validity=False, overwrite=True)
             taken.append(src)
         record.unlink()
         executed.unlink(missing_ok=True)
