@@ -73,7 +73,7 @@ def dmoc(
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
     warm_start : bool
-        Start from :func:`phase_plane` (``"free"``: its timing on ``max(1000, 10 n)`` points, the
+        Start from :func:`phase_plane` (``"free"``: its timing on ``10 max(50, n)`` points, the
         nodes at equal times, and its torques; ``"fixed"``: its time steps on the same nodes).
         Otherwise from the solvers' own quick phase-plane sweep.
     nodes : {"free", "fixed"}
@@ -102,7 +102,9 @@ def dmoc(
         raise ValueError(f"nodes must be 'free' or 'fixed', got {nodes!r}")
     jp = as_joint_path(robot, path)
     tmin, tmax = torque_limits(robot, tau_max)
-    grid = max(100, n) * 10  # the limits must hold the robot on this grid (PathDynamics raises otherwise)
+    # the limits must hold the robot on this grid, ten points per interval and at least 500 (PathDynamics raises
+    # otherwise); the warm start's timing comes from it
+    grid = max(50, n) * 10
     if nodes == "free":
         wrong = sorted(set(kw) - {"equal_steps", "max_rounds", "ipopt_options"})
         if wrong:
