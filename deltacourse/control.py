@@ -48,10 +48,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
+import casadi as ca
 import numpy as np
 
-from .dynamics import forward_dynamics, gravity_vector, inverse_dynamics
+from .dynamics import _euler_lagrange_function, inverse_dynamics
 from .path_dynamics import as_joint_path, torque_limits
 from .robot import DeltaRobot, UnreachableError
 from .trajectory import Trajectory
@@ -226,6 +228,22 @@ def with_mass_error(robot: DeltaRobot, error: float) -> DeltaRobot:
 
 
 # ====================================================================== the laws
+def _values(a):
+    """``a`` as an array of floats; a CasADi symbol as it is (:func:`_closed_loop` builds the laws on symbols)."""
+    return a if isinstance(a, ca.SX) else np.asarray(a, dtype=float)
+
+
+def _model_torque(model: DeltaRobot, theta, dtheta, ddtheta):
+    """The model's torques ``tau = M thetaddot + C thetadot + G`` (A.13).
+
+    Of numbers by :func:`~deltacourse.dynamics.inverse_dynamics` (virtual work); of CasADi symbols by the
+    Euler-Lagrange equations of the model's Lagrangian (A.14), the same torques as an expression.
+    """
+    if isinstance(theta, ca.SX):
+        return _euler_lagrange_function(model)(theta, dtheta, ddtheta)
+    return inverse_dynamics(model, theta, dtheta, ddtheta)
+
+
 def _gain_matrix(k, name: str) -> np.ndarray:
     """A gain as a 3 x 3 matrix: a scalar, three diagonal entries or a matrix; symmetric positive definite."""
     a = np.asarray(k, dtype=float)
@@ -267,7 +285,7 @@ def commanded_acceleration(theta, dtheta, ref, kp, kd) -> np.ndarray:
     ...                        np.eye(3), np.eye(3)).tolist()
     [-1.0, -1.0, -1.0]
     """
-    th_r, dth_r, ddth_r = (np.asarray(a, dtype=float) for a in ref)
+    th_r, dth_r, ddth_r = (_values(a) for a in ref)
     return ddth_r - kd @ (dtheta - dth_r) - kp @ (theta - th_r)
 
 
@@ -300,7 +318,7 @@ def computed_torque(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray
     >>> bool(np.allclose(tau, robot.inverse_dynamics(th, dth, ddth)))
     True
     """
-    return inverse_dynamics(model, theta, dtheta, commanded_acceleration(theta, dtheta, ref, kp, kd))
+    return _model_torque(model, theta, dtheta, commanded_acceleration(theta, dtheta, ref, kp, kd))
 
 
 def pd_gravity(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
@@ -317,8 +335,9 @@ def pd_gravity(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
     >>> bool(np.allclose(tau, robot.inverse_dynamics(th, zero, zero)))
     True
     """
-    th_r, dth_r, _ = (np.asarray(a, dtype=float) for a in ref)
-    return -kp @ (theta - th_r) - kd @ (dtheta - dth_r) + gravity_vector(model, theta)
+    theta, dtheta, (th_r, dth_r, _) = _values(theta), _values(dtheta), (_values(a) for a in ref)
+    gravity = _model_torque(model, theta, 0 * theta, 0 * theta)  # Ĝ(theta): the torque that holds it at rest
+    return -kp @ (theta - th_r) - kd @ (dtheta - dth_r) + gravity
 
 
 def saturate(tau, tau_max) -> np.ndarray:
@@ -327,6 +346,8 @@ def saturate(tau, tau_max) -> np.ndarray:
     >>> saturate([40.0, -50.0, 3.0], 35.2).tolist()
     [35.2, -35.2, 3.0]
     """
+    if isinstance(tau, ca.SX):
+        return ca.fmin(ca.fmax(tau, -tau_max), tau_max)
     tm = np.asarray(tau_max, dtype=float)
     return np.clip(np.asarray(tau, dtype=float), -tm, tm)
 
@@ -426,6 +447,53 @@ def _as_reference(robot: DeltaRobot, reference) -> Reference:
     return reference
 
 
+@lru_cache(maxsize=32)
+def _closed_loop(robot: DeltaRobot, model: DeltaRobot, law: str) -> ca.Function:
+    """The closed loop's right-hand side as one CasADi Function ``(x, p) -> (thetaddot, tau_law)``.
+
+    With ``x = (theta, thetadot, theta_ref, thetadot_ref, thetaddot_ref)`` and ``p = (vec K_p, vec K_d,
+    tau_max)``, ``tau_law`` is the law of ``model`` (:func:`computed_torque` or :func:`pd_gravity`, the
+    same code applied to symbols) and ``thetaddot`` the plant's forward dynamics under the clipped torque,
+
+        thetaddot = M(theta)^{-1} (sat(tau_law) - h(theta, thetadot)),   h = C thetadot + G,
+
+    with ``M = d tau / d thetaddot`` and ``h = tau(theta, thetadot, 0)`` from the Euler-Lagrange torques
+    ``tau(theta, thetadot, thetaddot)`` of the plant's Lagrangian (A.14). Built once per plant, model
+    and law; where the plant or the model has no assembly, an output is NaN.
+    """
+    q, dq, qdd, th_r, dth_r, ddth_r, tmax = (ca.SX.sym(n, 3) for n in ("q", "dq", "qdd", "r", "dr", "ddr", "tm"))
+    kp, kd = ca.SX.sym("kp", 3, 3), ca.SX.sym("kd", 3, 3)
+    rule = computed_torque if law == "computed-torque" else pd_gravity
+    tau_law = rule(model, q, dq, (th_r, dth_r, ddth_r), kp, kd)
+    tau_plant = _model_torque(robot, q, dq, qdd)  # M(q) qdd + h(q, dq)
+    mass, bias = ca.jacobian(tau_plant, qdd), ca.substitute(tau_plant, qdd, ca.DM.zeros(3))
+    thetaddot = ca.solve(mass, saturate(tau_law, tmax) - bias)
+    x, p = ca.vertcat(q, dq, th_r, dth_r, ddth_r), ca.vertcat(ca.vec(kp), ca.vec(kd), tmax)
+    return ca.Function("closed_loop", [x, p], ca.cse([thetaddot, tau_law]))
+
+
+class _Evaluator:
+    """``x -> function(x, p)`` for NumPy vectors, with ``p`` fixed: one simulation's own CasADi buffers.
+
+    A plain call of a CasADi Function converts every argument to a CasADi matrix, which takes longer
+    than evaluating the closed loop; the buffers hold the arrays the function reads and writes.
+    """
+
+    def __init__(self, function: ca.Function, p: np.ndarray) -> None:
+        self._buffer, self._evaluate = function.buffer()  # the buffer must live as long as its evaluation
+        self._x, self._p = np.zeros(function.nnz_in(0)), np.array(p, dtype=float)
+        self._outs = [np.zeros(function.nnz_out(i)) for i in range(function.n_out())]
+        self._buffer.set_arg(0, memoryview(self._x))
+        self._buffer.set_arg(1, memoryview(self._p))
+        for i, out in enumerate(self._outs):
+            self._buffer.set_res(i, memoryview(out))
+
+    def __call__(self, x) -> tuple[np.ndarray, ...]:
+        self._x[:] = x
+        self._evaluate()
+        return tuple(out.copy() for out in self._outs)
+
+
 def _rk4_step(accel, th, dth, a1, h: float, ref_mid, ref_end):
     """One step of the classical Runge-Kutta method (in its form for ``thetaddot = accel(theta, thetadot, ref)``).
 
@@ -456,7 +524,9 @@ def track(
     The plant ``robot`` moves by its forward dynamics ``thetaddot = M^{-1} (tau - C thetadot - G)``;
     the controller computes ``tau`` from ``model`` (:func:`computed_torque` or :func:`pd_gravity`),
     and the motors clip it to ``±tau_max`` (:func:`saturate`). The law is evaluated at every stage of
-    the classical fourth-order Runge-Kutta method (a continuous controller). The steps are fixed,
+    the classical fourth-order Runge-Kutta method (a continuous controller); law, clipping and plant
+    are evaluated as one CasADi function of the state (``_closed_loop``), built once per plant, model
+    and law from the robots' Lagrangians, whose equations are those of (A.13). The steps are fixed,
     at most ``dt`` long, and end on the reference's breaks, so that the reference is smooth within
     every step and RK4 keeps its order; the reference is evaluated at all stage times in one batch.
 
@@ -525,42 +595,45 @@ def track(
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
     _, tmax = torque_limits(robot, tau_max)
-    rule = computed_torque if law == "computed-torque" else pd_gravity
 
     t = _step_times(np.asarray(reference.breaks, dtype=float), dt)
     h = np.diff(t)
     m = len(t)
-    # the RK4 stages need the reference at t_j, at t_j + h_j / 2 and, seen from inside step j, at t_{j+1}
-    r_th, r_dth, r_ddth = reference.evaluate(np.concatenate([t, t[:-1] + 0.5 * h]))
-    e_th, e_dth, e_ddth = reference.evaluate(t[1:], side="left")
-    at = lambda j: (r_th[j], r_dth[j], r_ddth[j])  # noqa: E731 - the reference at the start of step j
-    mid = lambda j: (r_th[m + j], r_dth[m + j], r_ddth[m + j])  # noqa: E731 - at its midpoint
-    end = lambda j: (e_th[j], e_dth[j], e_ddth[j])  # noqa: E731 - at its end
+    # the RK4 stages need the reference (theta, thetadot, thetaddot in one row of 9) at t_j (row j of r), at
+    # t_j + h_j / 2 (row m + j) and, seen from inside step j, at t_{j+1} (row j of r_end)
+    r = np.hstack(reference.evaluate(np.concatenate([t, t[:-1] + 0.5 * h])))
+    r_end = np.hstack(reference.evaluate(t[1:], side="left"))
 
-    th = r_th[0].copy() if theta0 is None else np.asarray(theta0, dtype=float)
-    dth = r_dth[0].copy() if dtheta0 is None else np.asarray(dtheta0, dtype=float)
+    th = r[0, :3].copy() if theta0 is None else np.asarray(theta0, dtype=float)
+    dth = r[0, 3:6].copy() if dtheta0 is None else np.asarray(dtheta0, dtype=float)
     for name, v in (("theta0", th), ("dtheta0", dth)):
         if v.shape != (3,) or not np.all(np.isfinite(v)):
             raise ValueError(f"{name} must be three finite numbers, got {v!r}")
 
+    stage = _Evaluator(_closed_loop(robot, model, law), np.concatenate([kp_m.ravel("F"), kd_m.ravel("F"), tmax]))
+
     def accel(q, dq, ref):
-        law_tau = rule(model, q, dq, ref, kp_m, kd_m)
-        return forward_dynamics(robot, q, dq, saturate(law_tau, tmax)), law_tau
+        """``(thetaddot, tau_law)`` of the plant under the law at the state ``(q, dq)`` (:func:`_closed_loop`)."""
+        ddq, law_tau = stage(np.concatenate([q, dq, ref]))
+        if not (np.all(np.isfinite(ddq)) and np.all(np.isfinite(law_tau))):
+            robot.fk(q), model.fk(q)  # raise the UnreachableError that names q where one has no assembly
+            raise UnreachableError(f"the dynamics are singular at theta {q.tolist()}")
+        return ddq, law_tau
 
     theta, dtheta, tau_law = np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
     converged, message, last = True, f"{law} along the {reference.name or 'reference'}, {m - 1} RK4 steps", m
     for j in range(m):
         try:
-            a1, law1 = accel(th, dth, at(j))
-        except (UnreachableError, np.linalg.LinAlgError) as err:
+            a1, law1 = accel(th, dth, r[j])
+        except UnreachableError as err:
             converged, message, last = False, f"the plant left its assembly at t = {t[j]:.4f} s ({err})", j
             break
         theta[j], dtheta[j], tau_law[j] = th, dth, law1
         if j == m - 1:
             break
         try:
-            th, dth = _rk4_step(accel, th, dth, a1, h[j], mid(j), end(j))
-        except (UnreachableError, np.linalg.LinAlgError) as err:
+            th, dth = _rk4_step(accel, th, dth, a1, h[j], r[m + j], r_end[j])
+        except UnreachableError as err:
             converged, message, last = False, f"the plant left its assembly at t = {t[j]:.4f} s ({err})", j + 1
             break
     if not converged and last < 2:
@@ -569,8 +642,8 @@ def track(
         t=t[:last],
         theta=theta[:last],
         dtheta=dtheta[:last],
-        theta_ref=r_th[:last],
-        dtheta_ref=r_dth[:last],
+        theta_ref=r[:last, :3],
+        dtheta_ref=r[:last, 3:6],
         tau=saturate(tau_law[:last], tmax),
         tau_law=tau_law[:last],
         tau_max=tmax,
