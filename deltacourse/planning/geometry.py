@@ -6,7 +6,7 @@
   :class:`Rectangle`, :class:`Polygon` and :class:`Circle`;
 * :func:`path_length` (the GA's fitness (4.1)), :func:`penetration_depth`, :func:`winding_numbers`;
 * the exact, vectorized collision checks :func:`segments_collision_free` and :func:`is_collision_free`
-  with the grazing convention of :data:`GRAZING_TOL`.
+  with the grazing convention of :data:`GRAZING_TOL`, on all obstacles of a scene at once (:class:`_SceneCheck`).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -102,6 +102,15 @@ def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.n
     t = np.clip(_dot(p - a, d) / safe, 0.0, 1.0)
     t = np.where(dd > 0, t, 0.0)
     return np.linalg.norm(p - (a + t[..., None] * d), axis=-1)
+
+
+def _point_segment_distance_xy(px, py, ax, ay, dx, dy) -> np.ndarray:
+    """:func:`_point_segment_distance` written out: points ``(px, py)``, segments ``(ax, ay) + t (dx, dy)``."""
+    dd = dx * dx + dy * dy
+    safe = np.where(dd > 0, dd, 1.0)
+    t = np.where(dd > 0, np.clip(((px - ax) * dx + (py - ay) * dy) / safe, 0.0, 1.0), 0.0)
+    ex, ey = px - (ax + t * dx), py - (ay + t * dy)
+    return np.sqrt(ex * ex + ey * ey)
 
 
 # ----------------------------------------------------------------------------
@@ -528,18 +537,120 @@ def segments_collision_free(
     )
 
 
+class _SceneCheck:
+    """A scene's obstacles stacked into arrays, to check many segments against all of them at once.
+
+    The obstacles' own tests (``intersects_segments``), elementwise, so that a segment's answer does not
+    depend on the others checked with it: a disc's distance to its centre; a polygon's Cyrus-Beck clipping
+    and, with a clearance, segment distance, on one table of all polygons' edges (rows joined by
+    ``reduceat``). A broad phase goes first where it is cheap (discs to check anyway) or the exact tests
+    dear (a clearance): only the segments closer to a polygon's mean corner than its farthest corner plus
+    the clearance plus ``margin`` (far above rounding errors) get them. A planner builds one per query.
+
+    >>> sq, disc, tri = Rectangle((0, 0), (1, 1)), Circle((3, 0.5), 0.5), Polygon([(1.5, 1.5), (2.5, 1.8), (2, 2.5)])
+    >>> a, b = np.random.default_rng(0).uniform(-1.0, 4.0, (2, 2000, 2))
+    >>> for scene, c in [((sq, tri), 0.0), ((sq, tri, disc), 0.0), ((sq, tri, disc), 0.1)]:  # each path of free()
+    ...     one_by_one = np.all([~o.intersects_segments(a, b, c) for o in scene], axis=0)
+    ...     print(np.array_equal(_SceneCheck(scene, c, None).free(a, b), one_by_one), one_by_one.sum())
+    True 1194
+    True 980
+    True 799
+    """
+
+    margin = 1e-6  # (m) added to a polygon's bounding radius in the broad phase
+
+    def __init__(self, obstacles: tuple, clearance: float, bounds: np.ndarray | None) -> None:
+        polygons = [o for o in obstacles if isinstance(o, _ConvexShape)]
+        discs = [o for o in obstacles if isinstance(o, Circle)]
+        self.others = [o for o in obstacles if not isinstance(o, _ConvexShape | Circle)]
+        self.clearance, self.n_discs = clearance, len(discs)
+        self.box = (-np.inf, np.inf) if bounds is None else (bounds[:, 0] - GRAZING_TOL, bounds[:, 1] + GRAZING_TOL)
+        # the discs, then (broad phase) the polygons' bounding discs
+        self.broad = bool(polygons) and (bool(discs) or clearance > GRAZING_TOL)
+        around = [(d.center, d.radius + clearance - GRAZING_TOL) for d in discs]
+        for p in polygons if self.broad else []:
+            reach = np.linalg.norm(p.corners - p.interior_point, axis=1).max()
+            around.append((p.interior_point, reach + clearance + self.margin))
+        self.cx, self.cy = np.array([c for c, _ in around]).reshape(-1, 2).T
+        self.limits = np.array([r for _, r in around])
+        # exact tests: one row per polygon edge, outward normal n, offset c (inside: n . x <= c), corner v, edge e
+        self.first = np.cumsum([0] + [len(p.corners) for p in polygons])[:-1]  # each polygon's first row
+        if polygons:
+            n = np.concatenate([p._halfplanes[0] for p in polygons])
+            self.c = np.concatenate([p._halfplanes[1] for p in polygons])
+            v = np.concatenate([p.corners for p in polygons])
+            e = np.concatenate([np.roll(p.corners, -1, axis=0) - p.corners for p in polygons])
+            (self.nx, self.ny), (self.vx, self.vy), (self.ex, self.ey) = n.T, v.T, e.T
+
+    def free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Which segments ``[a_i, b_i]`` (rows of two ``(m, 2)`` arrays) stay in the bounds, clear of the scene."""
+        lo, hi = self.box  # both ends in the box (which is convex), as in _in_bounds
+        free = ((a >= lo) & (a <= hi) & (b >= lo) & (b <= hi)).all(axis=1)
+        if len(self.limits):
+            ax, ay = a[:, :1], a[:, 1:]  # columns: segments x (bounding) discs
+            close = _point_segment_distance_xy(self.cx, self.cy, ax, ay, b[:, :1] - ax, b[:, 1:] - ay) < self.limits
+            free &= ~close[:, : self.n_discs].any(axis=1)
+        if self.broad:  # the exact tests only for the segments that come near a polygon
+            near = np.flatnonzero(free & close[:, self.n_discs :].any(axis=1))
+            if len(near):
+                free[near] = ~self._polygon_hits(a[near], b[near]).any(axis=1)
+        elif len(self.first):
+            free &= ~self._polygon_hits(a, b).any(axis=1)
+        for o in self.others:
+            free &= ~o.intersects_segments(a, b, self.clearance)
+        return free
+
+    def _polygon_hits(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`_ConvexShape.intersects_segments` for every segment and polygon: does segment i enter polygon j?"""
+        ax, ay, bx, by = a[:, :1], a[:, 1:], b[:, :1], b[:, 1:]  # columns: segments x edges
+        dx, dy = bx - ax, by - ay
+        hit = self._clip(ax, ay, dx, dy, GRAZING_TOL)
+        if self.clearance > GRAZING_TOL:
+            hit |= self._polygon_distance(ax, ay, dx, dy, bx, by) < self.clearance - GRAZING_TOL
+        return hit
+
+    def _clip(self, ax, ay, dx, dy, shrink: float) -> np.ndarray:
+        """:meth:`_ConvexShape._clip` for every segment and polygon: does segment i meet polygon j?"""
+        num = (self.c - shrink) - (ax * self.nx + ay * self.ny)  # need t * den <= num
+        den = dx * self.nx + dy * self.ny
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = num / den
+        enter = np.maximum.reduceat(np.where(den < 0, ratio, -np.inf), self.first, axis=1)
+        leave = np.minimum.reduceat(np.where(den > 0, ratio, np.inf), self.first, axis=1)
+        parallel_out = np.logical_or.reduceat((den == 0) & (num < 0), self.first, axis=1)
+        t0, t1 = np.maximum(enter, 0.0), np.minimum(leave, 1.0)
+        overlap = (t0 <= t1) if shrink < 0 else (t0 < t1)  # closed test / open (interior) test
+        return overlap & ~parallel_out
+
+    def _polygon_distance(self, ax, ay, dx, dy, bx, by) -> np.ndarray:
+        """:meth:`_ConvexShape.segment_distance` for every segment and polygon (0 where they meet)."""
+        meet = self._clip(ax, ay, dx, dy, -GRAZING_TOL)
+        ends = np.minimum(self._point_distance(ax, ay), self._point_distance(bx, by))
+        corners = np.minimum.reduceat(_point_segment_distance_xy(self.vx, self.vy, ax, ay, dx, dy), self.first, axis=1)
+        return np.where(meet, 0.0, np.minimum(ends, corners))
+
+    def _point_distance(self, px, py) -> np.ndarray:
+        """:meth:`_ConvexShape.distance` for every point and polygon (0 inside)."""
+        depth = np.maximum.reduceat(px * self.nx + py * self.ny - self.c, self.first, axis=1)
+        edges = _point_segment_distance_xy(px, py, self.vx, self.vy, self.ex, self.ey)
+        return np.maximum(np.where(depth <= 0, depth, np.minimum.reduceat(edges, self.first, axis=1)), 0.0)
+
+
+@lru_cache(maxsize=32)
+def _scene_check(obstacles: tuple, clearance: float, box: tuple | None) -> _SceneCheck:
+    """The :class:`_SceneCheck` of a scene, kept for the next call (``box``: the bounds as a flat tuple)."""
+    return _SceneCheck(obstacles, clearance, None if box is None else np.array(box).reshape(2, 2))
+
+
 def _segments_free(
     a: np.ndarray, b: np.ndarray, obstacles: tuple, clearance: float, bounds: np.ndarray | None
 ) -> np.ndarray:
-    free = np.ones(len(a), dtype=bool)
-    if bounds is not None:
-        free &= _in_bounds(a, bounds) & _in_bounds(b, bounds)  # the box is convex
-    for obs in obstacles:
-        idx = np.flatnonzero(free)
-        if idx.size == 0:
-            break
-        free[idx] = ~obs.intersects_segments(a[idx], b[idx], clearance)
-    return free
+    """Which segments ``[a_i, b_i]`` stay in the bounds and clear of the obstacles inflated by ``clearance``."""
+    try:
+        check = _scene_check(obstacles, clearance, None if bounds is None else tuple(bounds.ravel().tolist()))
+    except TypeError:  # an obstacle that cannot be hashed: a Shape of one's own
+        check = _SceneCheck(obstacles, clearance, bounds)
+    return check.free(a, b)
 
 
 def is_collision_free(points: ArrayLike, obstacles: Iterable[Obstacle], clearance: float = 0.0, bounds=None) -> bool:

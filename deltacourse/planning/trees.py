@@ -7,12 +7,13 @@ A tree grows from the start, one random sample at a time:
   the RRT with probability ``goal_bias`` the goal instead;
 * :func:`_nearest` finds the tree's node nearest to a sample, :func:`_steer` moves from it towards the
   sample by at most the step ``eta``;
-* :func:`_extend` adds the new node if the segment to it is free (LaValle 1998, 2006);
+* :func:`_extend` adds the new node if the segment to it is free (LaValle 1998, 2006); the segments
+  are checked by the scene's :class:`~.geometry._SceneCheck`, built once per run;
 * RRT* (Karaman & Frazzoli 2011) takes the nodes within the shrinking radius
   ``r_n = min(gamma (log n / n)^(1/2), eta)`` of the new node (:func:`_radius`), joins the new node to the
   one of them that gives it the shortest route from the start (:func:`_choose_parent`), and hands every
   neighbour a shorter route through the new node where there is one (:func:`_rewire_mask`,
-  :func:`_rewire`);
+  :func:`_rewire`); the steered segment and the segments to all neighbours are checked in one batch;
 * the goal is joined exactly, from a node within ``eta`` of it that sees it (:func:`_goal_links`).
 
 :func:`rrt` returns the first path found; :func:`rrt_star` keeps improving until the sample budget
@@ -28,12 +29,12 @@ that is faster than rebuilding a k-d tree.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import ArrayLike, Obstacle, path_length
+from .geometry import ArrayLike, Obstacle, _SceneCheck, path_length
 from .result import PlanResult, Query, _failure
 from .roadmap import sample_free
 
@@ -42,6 +43,9 @@ __all__ = ["Tree", "rrt", "rrt_star"]
 #: Samples drawn per call of :func:`sample_free`: a fixed chunk, so that a run with a larger budget
 #: sees the same first samples as one with a smaller budget (same seed).
 _CHUNK = 64
+
+#: The collision check of a run: which segments ``[a_i, b_i]`` (rows of two ``(m, 2)`` arrays) are free.
+_FreeCheck = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,7 +96,8 @@ class _Growing:
     """The tree while it grows: preallocated arrays for ``capacity`` nodes and each node's children."""
 
     def __init__(self, root: np.ndarray, capacity: int) -> None:
-        self.nodes = np.empty((capacity, 2))
+        self.xy = np.empty((2, capacity))  # the x and the y of the nodes, each contiguous for distances()
+        self.nodes = self.xy.T  # the same memory, one node per row
         self.nodes[0] = root
         self.parent = np.full(capacity, -1, dtype=int)
         self.cost = np.zeros(capacity)
@@ -101,8 +106,8 @@ class _Growing:
 
     def distances(self, x: np.ndarray) -> np.ndarray:
         """Distances from ``x`` to every node (brute force, one vectorized pass)."""
-        d = self.nodes[: self.n] - x
-        return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2)
+        dx, dy = self.xy[0, : self.n] - x[0], self.xy[1, : self.n] - x[1]
+        return np.sqrt(dx * dx + dy * dy)
 
     def add(self, x: np.ndarray, parent: int, cost: float) -> int:
         i = self.n
@@ -163,11 +168,11 @@ def _nearest(tree: _Growing, x: np.ndarray) -> tuple[int, float]:
     return i, float(dist[i])
 
 
-def _extend(tree: _Growing, x: np.ndarray, q: Query, step: float) -> int | None:
+def _extend(tree: _Growing, x: np.ndarray, free: _FreeCheck, step: float) -> int | None:
     """RRT's extend: steer from the nearest node towards ``x``; add the new node if the segment is free."""
     near, dist = _nearest(tree, x)
     x_new = _steer(tree.nodes[near], x, step)
-    if dist == 0.0 or not q.free(tree.nodes[near][None], x_new[None])[0]:
+    if dist == 0.0 or not free(tree.nodes[near][None], x_new[None])[0]:
         return None
     return tree.add(x_new, near, tree.cost[near] + min(dist, step))
 
@@ -207,10 +212,10 @@ def _rewire(tree: _Growing, i_new: int, near: np.ndarray, dist: np.ndarray, free
         tree.reparent(int(j), i_new, c + float(d))
 
 
-def _goal_links(tree: _Growing, i: int, q: Query, step: float) -> float | None:
+def _goal_links(tree: _Growing, i: int, goal: np.ndarray, free: _FreeCheck, step: float) -> float | None:
     """Distance from node ``i`` to the goal if the goal is within ``step`` and the segment is free."""
-    d = float(np.linalg.norm(q.goal - tree.nodes[i]))
-    if d > step or not q.free(tree.nodes[i][None], q.goal[None])[0]:
+    d = float(np.linalg.norm(goal - tree.nodes[i]))
+    if d > step or not free(tree.nodes[i][None], goal[None])[0]:
         return None
     return d
 
@@ -288,16 +293,16 @@ def rrt(
     """
     q = Query.checked(start, goal, obstacles, bounds, clearance)
     step, budget = _check_settings(step, max_samples, goal_bias=(float(goal_bias), 0.0, 1.0))
-    tree = _Growing(q.start, budget + 1)
-    checks, drawn, end = 1, 0, 0 if _goal_links(tree, 0, q, step) is not None else None
+    tree, free = _Growing(q.start, budget + 1), _SceneCheck(q.obstacles, q.clearance, q.bounds).free
+    checks, drawn, end = 1, 0, 0 if _goal_links(tree, 0, q.goal, free, step) is not None else None
     samples = _samples(np.random.default_rng(seed), q, float(goal_bias))
     while end is None and drawn < budget:
         drawn += 1
-        i = _extend(tree, next(samples), q, step)
+        i = _extend(tree, next(samples), free, step)
         checks += 1
         if i is not None:
             checks += 1
-            end = i if _goal_links(tree, i, q, step) is not None else None
+            end = i if _goal_links(tree, i, q.goal, free, step) is not None else None
     final = tree.frozen(drawn)
     if end is None:
         return _failure(
@@ -315,24 +320,30 @@ def rrt(
     )
 
 
-def _star_step(tree: _Growing, x: np.ndarray, q: Query, step: float, gamma: float) -> tuple[int | None, int]:
+def _star_step(tree: _Growing, x: np.ndarray, free: _FreeCheck, step: float, gamma: float) -> tuple[int | None, int]:
     """One sample of RRT*: steer, choose the parent among the neighbours, rewire them.
 
-    Returns the new node (None if none was added) and the number of segments checked.
+    The steered segment (nearest node -> new point) and the segments from the new point to its
+    neighbours are checked in one batch; if the first is blocked the rest are not used, and only it
+    counts. Returns the new node (None if none was added) and the number of segments checked.
     """
     nearest, dist = _nearest(tree, x)
     if dist == 0.0:
         return None, 0
     x_new = _steer(tree.nodes[nearest], x, step)
-    if not q.free(tree.nodes[nearest][None], x_new[None])[0]:
-        return None, 1
     d_new = tree.distances(x_new)
     near = np.flatnonzero(d_new <= _radius(tree.n + 1, gamma, step))
     near = near if nearest in near else np.append(near, nearest)
-    free = q.free(np.repeat(x_new[None], len(near), axis=0), tree.nodes[near])
-    parent, cost = _choose_parent(tree, near, d_new[near], free)
+    a, b = np.empty((1 + len(near), 2)), np.empty((1 + len(near), 2))
+    a[0], b[0] = tree.nodes[nearest], x_new  # the steered segment,
+    a[1:], b[1:] = x_new, tree.nodes[near]  # then from the new point to each neighbour
+    ok = free(a, b)
+    if not ok[0]:
+        return None, 1
+    d_near, free_near = d_new[near], ok[1:]
+    parent, cost = _choose_parent(tree, near, d_near, free_near)
     i = tree.add(x_new, parent, cost)
-    _rewire(tree, i, near, d_new[near], free)
+    _rewire(tree, i, near, d_near, free_near)
     return i, 1 + len(near)
 
 
@@ -396,24 +407,22 @@ def rrt_star(
     q = Query.checked(start, goal, obstacles, bounds, clearance)
     gamma = float(radius)
     step, budget = _check_settings(step, max_samples, radius=(gamma, 1e-300, math.inf))
-    tree = _Growing(q.start, budget + 1)
+    tree, free = _Growing(q.start, budget + 1), _SceneCheck(q.obstacles, q.clearance, q.bounds).free
     samples = _samples(np.random.default_rng(seed), q, 0.0)
-    ends, to_goal = [], []  # nodes that see the goal from within step, their distances to it
-    d0 = _goal_links(tree, 0, q, step)
-    if d0 is not None:
-        ends, to_goal = [0], [d0]
+    ends, to_goal = np.empty(0, dtype=int), np.empty(0)  # nodes that see the goal from within step, their distances
+    if (d0 := _goal_links(tree, 0, q.goal, free, step)) is not None:
+        ends, to_goal = np.array([0]), np.array([d0])
     history, checks = np.full(budget, np.inf), 1
     for k in range(budget):
-        i, n_checked = _star_step(tree, next(samples), q, step, gamma)
+        i, n_checked = _star_step(tree, next(samples), free, step, gamma)
         checks += n_checked
-        if i is not None and (d := _goal_links(tree, i, q, step)) is not None:
-            ends.append(i)
-            to_goal.append(d)
+        if i is not None and (d := _goal_links(tree, i, q.goal, free, step)) is not None:
+            ends, to_goal = np.append(ends, i), np.append(to_goal, d)
             checks += 1
-        if ends:
+        if len(ends):
             history[k] = np.min(tree.cost[ends] + to_goal)
     final = tree.frozen(budget)
-    if not ends:
+    if not len(ends):
         return _failure(
             "rrt*",
             f"no path after {budget} samples: none of the tree's {final.n_nodes} nodes came within "
