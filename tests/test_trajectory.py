@@ -15,6 +15,7 @@ import pytest
 
 from deltacourse import DeltaRobot, UnreachableError
 from deltacourse.dmoc import on_curve
+from deltacourse.paths import CartesianPath
 from deltacourse.trajectory import (
     acceleration_bounds,
     dmoc,
@@ -371,6 +372,58 @@ def test_dmoc_random_paths(robot, smooth_random_paths):
         assert coarse.info["solution"].max_residual <= 1e-8
         assert np.all(np.diff(coarse.s) > 0)
         assert best * (1 - 1e-3) <= coarse.total_time <= 1.10 * best
+
+
+def _polyline(robot, waypoints):
+    return CartesianPath.from_waypoints(waypoints).joint_path(robot)
+
+
+def test_dmoc_solves_again_with_the_exact_hessian_where_lbfgs_stalls(robot):
+    """A random polyline at n = 11 on which IPOPT with L-BFGS gives up: the second solve, with the exact
+    Hessian from the same start, converges to the optimum that the exact Hessian alone finds."""
+    rng = np.random.default_rng(5)
+    for _ in range(6):  # the sixth path of this stream
+        w = np.column_stack([rng.uniform(-0.1, 0.1, (4, 2)), rng.uniform(-0.45, -0.35, 4)])
+    jp = _polyline(robot, w)
+    lbfgs = dmoc(robot, jp, n=11, ipopt_options={"hessian_approximation": "limited-memory"})
+    assert not lbfgs.converged and lbfgs.message.startswith("Maximum_Iterations_Exceeded")
+    traj, exact = dmoc(robot, jp, n=11), dmoc(robot, jp, n=11, ipopt_options={"hessian_approximation": "exact"})
+    assert traj.converged and exact.converged, (traj.message, exact.message)
+    assert "exact Hessian" in traj.message and "L-BFGS: Maximum_Iterations_Exceeded" in traj.message
+    assert traj.total_time == pytest.approx(exact.total_time, rel=1e-9)
+    assert traj.info["solution"].iterations > lbfgs.info["solution"].iterations  # both solves counted
+    assert traj.info["solution"].max_residual <= 1e-8
+
+
+def test_dmoc_both_solves_reported_when_both_fail(robot, helix_joint):
+    traj = dmoc(robot, helix_joint, n=50, ipopt_options={"max_iter": 9})
+    assert not traj.converged
+    assert traj.message == "Maximum_Iterations_Exceeded (L-BFGS; with the exact Hessian: Maximum_Iterations_Exceeded)"
+    assert traj.info["solution"].iterations == 18
+
+
+def test_dmoc_nodes_travel_over_many_rounds(robot):
+    """On this polyline at n = 11 the nodes travel several gaps from the equal-time start, half a gap per
+    round at most: ten rounds leave a node on the edge of its window, the default 30 reach the optimum
+    (25 rounds), close to the phase plane's time on 1000 points (measured -0.5 %: DMOC on a coarse grid
+    is not held to the path between its nodes)."""
+    jp = _polyline(
+        robot,
+        [
+            [0.0805, 0.0741, -0.3808],
+            [0.0935, 0.0188, -0.3998],
+            [0.0347, -0.0253, -0.4051],
+            [-0.0634, -0.0417, -0.3532],
+            [0.0441, -0.035, -0.4334],
+        ],
+    )
+    short = dmoc(robot, jp, n=11, max_rounds=10)
+    assert not short.converged and "a node on the edge of its window after 10 rounds" in short.message
+    traj = dmoc(robot, jp, n=11)
+    assert traj.converged, traj.message
+    assert 10 < traj.info["solution"].rounds <= 30
+    assert np.all(np.diff(traj.s) > 0) and traj.info["solution"].max_residual <= 1e-8
+    assert traj.total_time == pytest.approx(phase_plane(robot, jp, n=1000).total_time, rel=0.02)
 
 
 def test_dmoc_fixed_nodes(robot, spiral_joint, helix_joint, reference_times):

@@ -289,7 +289,7 @@ def solve_on_path(
     h_guess,
     u_guess=None,
     equal_steps: bool = True,
-    max_rounds: int = 10,
+    max_rounds: int = 30,
     ipopt_options: Mapping | None = None,
 ) -> DMOCSolution:
     """Minimum-time DMOC with the configurations constrained to a curve ``q = f(s)``, the nodes free on it.
@@ -331,7 +331,9 @@ def solve_on_path(
     equal_steps : bool
         One common time step (default) or one per interval.
     max_rounds : int
-        Largest number of NLPs (window moves).
+        Largest number of NLPs (window moves). A node moves at most half-way to a neighbour per round;
+        where the nodes must travel several gaps from their start (small ``n``), it takes more than ten
+        rounds (up to 24 on random paths at ``n = 11``); the thesis' paths need one.
     ipopt_options : mapping, optional
 
     Returns

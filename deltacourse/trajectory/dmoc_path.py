@@ -31,12 +31,16 @@ __all__ = ["dmoc"]
 #: iterations it saves, and both reach the same optimum (``benchmarks/interactive.py``). The bound multipliers
 #: start at ``mu / slack``, as in SPPTO. IPOPT's own scaling is off: the program is scaled to order one
 #: already, and IPOPT would evaluate the Jacobian once more only to find nothing to scale (the iterates are
-#: the same).
+#: the same). Where L-BFGS stalls and IPOPT gives up (a few random paths at small ``n``), the free-node DMOC
+#: solves once more with the exact Hessian from the same start (:func:`_solve_free`).
 FREE_NODES_IPOPT_OPTIONS: dict = {
     "hessian_approximation": "limited-memory",
     "bound_mult_init_method": "mu-based",
     "nlp_scaling_method": "none",
 }
+
+#: IPOPT's statuses of a solved program
+_IPOPT_SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 def dmoc(
@@ -280,7 +284,7 @@ def _solve_free(
     timing=None,
     torques=None,
     equal_steps: bool = True,
-    max_rounds: int = 10,
+    max_rounds: int = 30,
     ipopt_options: Mapping | None = None,
 ) -> DMOCSolution:
     """Time-optimal motion of the Delta robot along a given path by DMOC, the nodes free on the path.
@@ -301,6 +305,11 @@ def _solve_free(
     (see :func:`deltacourse.dmoc.solve_fixed_nodes`) and, clipped to the limits, leave the DEL
     equations far from satisfied: IPOPT needs about a fifth more iterations from them (measured on the
     spiral, the helix and random paths, n = 11 to 100).
+
+    Solver: IPOPT with L-BFGS (:data:`FREE_NODES_IPOPT_OPTIONS`). Where IPOPT gives up with it (L-BFGS
+    stalls on a few random paths at small ``n``), the program is solved once more from the same start with
+    the exact Hessian, unless ``ipopt_options`` chose the Hessian; the result counts the iterations and
+    times of both, and its message names both outcomes.
 
     Parameters
     ----------
@@ -345,16 +354,27 @@ def _solve_free(
     s0[0], s0[-1] = 0.0, length
     if not np.all(np.diff(s0) > 0):
         raise ValueError("the reference timing stands still somewhere: its equal-time nodes coincide")
-    return solve_on_path(
-        _delta_mechanics(robot),
-        joint_path.q,
-        s0,
-        tmax,
-        tf[-1] / n,
-        u_guess=None if torques is None else _interval_torques(torques, tf, t0),
-        equal_steps=equal_steps,
-        max_rounds=max_rounds,
-        ipopt_options=_with_free_node_defaults(ipopt_options),
+    options = _with_free_node_defaults(ipopt_options)
+    u0 = None if torques is None else _interval_torques(torques, tf, t0)
+
+    def solve(opts):
+        return solve_on_path(
+            _delta_mechanics(robot), joint_path.q, s0, tmax, tf[-1] / n, u0, equal_steps, max_rounds, opts
+        )
+
+    sol = solve(options)
+    chosen = isinstance(ipopt_options, Mapping) and "hessian_approximation" in ipopt_options
+    if sol.converged or chosen or sol.message.split(";")[0] in _IPOPT_SOLVED:
+        return sol  # converged, the caller's choice of Hessian, or not IPOPT's failure (the windows')
+    exact = solve({**options, "hessian_approximation": "exact"})  # L-BFGS stalled: the exact Hessian
+    best, other = (exact, sol) if exact.converged else (sol, exact)
+    return replace(
+        best,
+        message=f"{best.message} ({'exact Hessian' if best is exact else 'L-BFGS'}; "
+        f"with {'L-BFGS' if best is exact else 'the exact Hessian'}: {other.message})",
+        iterations=sol.iterations + exact.iterations,
+        solve_time=sol.solve_time + exact.solve_time,
+        build_time=sol.build_time + exact.build_time,
     )
 
 
