@@ -298,6 +298,33 @@ class CartesianPath:
         _check_reachable(robot, self.poly(s), "the path point", s)
 
 
+def _quintic_hermite(x: np.ndarray, p: np.ndarray, v: np.ndarray, a: np.ndarray) -> BPoly:
+    """The piecewise quintic with value ``p``, first derivative ``v`` and second ``a`` at the knots ``x``.
+
+    On ``[x_k, x_{k+1}]`` of width ``h`` its Bernstein coefficients follow from the derivatives of a
+    Bernstein polynomial at the ends, ``B'(0) = 5 (c_1 - c_0) / h`` and ``B''(0) = 20 (c_2 - 2 c_1 + c_0) / h²``
+    (and the same at the other end): the polynomial of ``BPoly.from_derivatives``, built for all intervals
+    at once.
+
+    >>> x = np.array([0.0, 0.5, 2.0]); f = np.polynomial.Polynomial([1.0, -2.0, 0.5, 3.0, -1.0, 0.25])
+    >>> poly = _quintic_hermite(x, f(x), f.deriv(1)(x), f.deriv(2)(x))  # a quintic is reproduced exactly
+    >>> t = np.linspace(0.0, 2.0, 7)
+    >>> bool(np.allclose(poly(t), f(t))), bool(np.allclose(poly(t, 2), f.deriv(2)(t)))
+    (True, True)
+    """
+    h = np.diff(x).reshape((-1,) + (1,) * (p.ndim - 1))
+    p0, p1, v0, v1, a0, a1 = p[:-1], p[1:], v[:-1], v[1:], a[:-1], a[1:]
+    c = [
+        p0,
+        p0 + h * v0 / 5,
+        p0 + 2 * h * v0 / 5 + h**2 * a0 / 20,
+        p1 - 2 * h * v1 / 5 + h**2 * a1 / 20,
+        p1 - h * v1 / 5,
+        p1,
+    ]
+    return BPoly(np.stack(c), x)
+
+
 def _arc_length_path(pos, d1, d2, t_knots: np.ndarray, waypoints, name: str) -> CartesianPath:
     """Build the arc-length quintic Hermite polynomial of a curve given in parameter ``t``."""
     t0, t1 = t_knots[:-1], t_knots[1:]
@@ -313,7 +340,7 @@ def _arc_length_path(pos, d1, d2, t_knots: np.ndarray, waypoints, name: str) -> 
         raise ValueError("the curve has a point of zero speed (a cusp); it cannot be parameterized by arc length")
     tan = v / speed[:, None]
     curv = (a - np.sum(a * tan, axis=1, keepdims=True) * tan) / speed[:, None] ** 2
-    poly = BPoly.from_derivatives(s_knots, np.stack([p, tan, curv], axis=1))
+    poly = _quintic_hermite(s_knots, p, tan, curv)
     return CartesianPath(
         poly=poly,
         length=float(s_knots[-1]),
