@@ -311,6 +311,18 @@ def test_dp_joint_turning_points(robot, helix_joint):
         dp_joint(robot, helix_joint, n_s=40, n_v=40, reference=1, at_turning="reject")
 
 
+def test_phase_plane_may_bring_the_robot_to_rest_at_a_node(robot):
+    """On this random path the 40-interval grid, with the limits at both ends of every interval, leaves no
+    speed at one node: the robot brakes to rest there and starts again. toppra on the same grid all but
+    stops there too (measured 2e-4 m/s) and takes the same time (measured 1.3e-5 apart)."""
+    path = CartesianPath.from_waypoints(robot.sample_workspace(4, seed=6), robot)
+    jp = path.joint_path(robot)
+    traj = phase_plane(robot, jp, n=40)
+    assert "the robot comes to rest at s = 0.1681 m" in traj.message
+    assert np.count_nonzero(traj.sdot[1:-1] == 0) == 1 and np.all(np.isfinite(traj.t))
+    assert traj.total_time == pytest.approx(toppra_time(jp, 40)[0], rel=1e-4)
+
+
 # ---------------------------------------------------------------------- DMOC
 @pytest.mark.parametrize("name, n", [("spiral", 50), ("helix", 80)])
 def test_dmoc_close_to_optimum(name, n, robot, spiral_joint, helix_joint, reference_times):

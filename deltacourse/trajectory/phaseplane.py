@@ -199,9 +199,14 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     h = np.diff(s)
     lo, hi = _interval_lines(*pd.lines, pd.zero_inertia_cap, h)
     x, u, decel, K, worst = _switching_curve(lo, hi, pd.zero_inertia_cap, h)
-    if not np.all(x[1:-1] > 0):
-        k = int(np.argmin(x[1:-1])) + 1
-        raise ValueError(f"the path cannot be traversed: the robot would have to stop at s = {s[k]:.4f} m")
+    still = (x[:-1] <= 0) & (x[1:] <= 0)  # an interval that starts and ends at rest takes forever
+    if np.any(still):
+        k = int(np.argmax(still))
+        raise ValueError(
+            "the path cannot be traversed: the robot would have to stand still "
+            f"from s = {s[k]:.4f} m to {s[k + 1]:.4f} m"
+        )
+    stops = s[1:-1][x[1:-1] <= 0]  # nodes where the grid's limits leave no speed: brake to rest, start again
     sdot = np.sqrt(x)
     tau = pd.torques(sdot, np.concatenate([u, u[-1:]]))
     info = {
@@ -212,6 +217,8 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
         **_switching_points(pd, decel),
     }
     msg = f"{len(info['switching_s'])} switching point(s) on the velocity limit curve"
+    if len(stops):
+        msg += f"; the robot comes to rest at s = {', '.join(f'{v:.4f}' for v in stops)} m"
     if worst > 1e-9 * max(1.0, float(np.max(np.abs(u)))):
         msg += f" (rounding: a step needed {worst:.2e} m/s^2 of slack)"
     return assemble_trajectory("phase-plane", pd, sdot, info, t=time_from_nodes(s, sdot), tau=tau, message=msg, sddot=u)
