@@ -50,7 +50,7 @@ def test_the_cells_run_in_order_in_one_kernel_as_the_book_runs_them(pytester, tm
         "assert os.environ['DELTACOURSE_STATIC_WIDGETS'] == '1'",  # the studies precompute their panes
         f"assert os.getcwd() == {str(tmp_path)!r}",  # in the notebook's folder
     )
-    _run(pytester, str(nb)).assert_outcomes(passed=4)
+    _run(pytester, str(nb), "-n", "2").assert_outcomes(passed=4)  # on one of two workers, all of them
 
 
 def test_a_course_notebook_that_passed_is_kept_with_its_state(pytester, tmp_path):

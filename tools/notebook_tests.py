@@ -48,6 +48,13 @@ def pytest_addoption(parser) -> None:
     )
 
 
+def pytest_configure(config) -> None:
+    # a notebook's cells share one kernel, so they must run on one worker: pytest-xdist's plain -n (which
+    # hands out single tests) becomes --dist loadfile (one file per worker); other --dist modes are kept
+    if getattr(config.option, "dist", "no") == "load":
+        config.option.dist = "loadfile"
+
+
 def pytest_collect_file(file_path: Path, parent):
     if file_path.suffix == ".ipynb" and ".ipynb_checkpoints" not in file_path.parts:
         return NotebookFile.from_parent(parent, path=file_path)
