@@ -97,15 +97,12 @@ def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Distance from points ``p`` to segments ``[a, b]`` (all broadcast, last axis 2)."""
     d = b - a
-    dd = _dot(d, d)
-    safe = np.where(dd > 0, dd, 1.0)
-    t = np.clip(_dot(p - a, d) / safe, 0.0, 1.0)
-    t = np.where(dd > 0, t, 0.0)
-    return np.linalg.norm(p - (a + t[..., None] * d), axis=-1)
+    return _point_segment_distance_xy(p[..., 0], p[..., 1], a[..., 0], a[..., 1], d[..., 0], d[..., 1])
 
 
 def _point_segment_distance_xy(px, py, ax, ay, dx, dy) -> np.ndarray:
-    """:func:`_point_segment_distance` written out: points ``(px, py)``, segments ``(ax, ay) + t (dx, dy)``."""
+    """Distance from points ``(px, py)`` to segments ``(ax, ay) + t (dx, dy)``, ``0 <= t <= 1``, coordinate by
+    coordinate: the nearest point has ``t = (p - a) . d / |d|²``, clipped (``t = 0`` on a zero-length segment)."""
     dd = dx * dx + dy * dy
     safe = np.where(dd > 0, dd, 1.0)
     t = np.where(dd > 0, np.clip(((px - ax) * dx + (py - ay) * dy) / safe, 0.0, 1.0), 0.0)

@@ -367,11 +367,13 @@ def _solve_free(
     if sol.converged or chosen or sol.message.split(";")[0] in _IPOPT_SOLVED:
         return sol  # converged, the caller's choice of Hessian, or not IPOPT's failure (the windows')
     exact = solve({**options, "hessian_approximation": "exact"})  # L-BFGS stalled: the exact Hessian
-    best, other = (exact, sol) if exact.converged else (sol, exact)
+    if exact.converged:
+        best, message = exact, f"{exact.message} (exact Hessian; with L-BFGS: {sol.message})"
+    else:
+        best, message = sol, f"{sol.message} (L-BFGS; with the exact Hessian: {exact.message})"
     return replace(
         best,
-        message=f"{best.message} ({'exact Hessian' if best is exact else 'L-BFGS'}; "
-        f"with {'L-BFGS' if best is exact else 'the exact Hessian'}: {other.message})",
+        message=message,
         iterations=sol.iterations + exact.iterations,
         solve_time=sol.solve_time + exact.solve_time,
         build_time=sol.build_time + exact.build_time,
