@@ -81,6 +81,8 @@ class NotebookFile(pytest.File):
             timeout=EXECUTE["timeout"],
             allow_errors=False,
             record_timing=False,
+            # the kernel is no longer needed once its cells ran: stopped at once, not asked to wind down
+            shutdown_kernel="immediate",
             resources={"metadata": {"path": str(self.path.parent)}},
         )
         self._kernel = contextlib.ExitStack()

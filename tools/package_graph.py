@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ast
 import json
+from functools import lru_cache
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -40,7 +41,19 @@ def _is_type_checking(node: ast.AST) -> bool:
 
 def file_imports(path: Path) -> set[str]:
     """The package's components that one source file imports at run time."""
-    pkg = list(path.relative_to(PACKAGE).parts[:-1])
+    return set(_imports(path.relative_to(PACKAGE).parts[:-1], path.read_text(), _modules()))
+
+
+def _modules() -> frozenset[str]:
+    """The names of the package's top-level modules and subpackages, as they are on disk now."""
+    return frozenset([p.stem for p in PACKAGE.glob("*.py")] + [p.parent.name for p in PACKAGE.glob("*/__init__.py")])
+
+
+@lru_cache(maxsize=512)
+def _imports(folder: tuple[str, ...], text: str, modules: frozenset[str]) -> frozenset[str]:
+    """The components that the source ``text`` of a file in the package's ``folder`` imports, given the
+    package's ``modules`` (kept: the tests and the saving of every executed notebook ask again)."""
+    pkg = list(folder)
     used: set[str] = set()
 
     def visit(node: ast.AST) -> None:
@@ -53,24 +66,24 @@ def file_imports(path: Path) -> set[str]:
                     parts = base + (child.module.split(".") if child.module else [])
                     used.update([parts[0]] if parts else [a.name for a in child.names])
                 elif child.module and child.module.split(".")[0] == "deltacourse":
-                    used.update(_absolute(child.module, [a.name for a in child.names]))
+                    used.update(_absolute(child.module, [a.name for a in child.names], modules))
             elif isinstance(child, ast.Import):
                 for a in child.names:
-                    used.update(_absolute(a.name, []))
+                    used.update(_absolute(a.name, [], modules))
             visit(child)
 
-    visit(ast.parse(path.read_text()))
-    return used
+    visit(ast.parse(text))
+    return frozenset(used)
 
 
-def _absolute(module: str, names: list[str]) -> set[str]:
+def _absolute(module: str, names: list[str], modules: frozenset[str]) -> set[str]:
     """Components named by ``import deltacourse...`` or ``from deltacourse... import names``."""
     parts = module.split(".")
     if parts[0] != "deltacourse":
         return set()
     if len(parts) > 1:
         return {parts[1]}
-    found = {n for n in names if (PACKAGE / f"{n}.py").exists() or (PACKAGE / n / "__init__.py").exists()}
+    found = {n for n in names if n in modules}
     return found | ({"__init__"} if len(found) < len(names) or not names else set())
 
 
@@ -98,6 +111,7 @@ def notebook_imports(path: Path) -> set[str]:
     """The package's components a notebook's code cells import (``import deltacourse as dc`` counts as
     the package's ``__init__``)."""
     used: set[str] = set()
+    modules = _modules()
     for cell in json.loads(path.read_text())["cells"]:
         if cell["cell_type"] != "code":
             continue
@@ -109,8 +123,8 @@ def notebook_imports(path: Path) -> set[str]:
             continue
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and node.module and not node.level:
-                used |= _absolute(node.module, [a.name for a in node.names])
+                used |= _absolute(node.module, [a.name for a in node.names], modules)
             elif isinstance(node, ast.Import):
                 for a in node.names:
-                    used |= _absolute(a.name, [])
+                    used |= _absolute(a.name, [], modules)
     return used
