@@ -40,9 +40,12 @@ from typing import Any
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.transforms import Bbox
 
 STATIC_ENV = "DELTACOURSE_STATIC_WIDGETS"
 MAX_PANES = 200
+#: inches of canvas drawn around a pane's figure, for what sticks out of it (:func:`_png`)
+MARGIN = 1.0
 
 
 @dataclass(frozen=True)
@@ -152,14 +155,69 @@ def render(draw: Callable[..., Any], values: dict[str, Any], dpi: int = 80) -> s
         if num in before:
             continue
         fig = plt.figure(num)
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+        data = base64.b64encode(_png(fig, dpi)).decode("ascii")
         plt.close(fig)
-        data = base64.b64encode(buf.getvalue()).decode("ascii")
         parts.append(f'<img class="deltacourse-pane-figure" alt="figure" src="data:image/png;base64,{data}"/>')
     if isinstance(returned, str):
         parts.append(returned)
     return "".join(parts)
+
+
+def _png(fig, dpi: int) -> bytes:
+    """The figure as a PNG cropped to what it shows, as ``savefig(bbox_inches="tight")`` crops it.
+
+    ``savefig`` lays a figure out three times to find its tight box, and a study's panes are most of the
+    book's build time. Here the figure is drawn once, on a canvas :data:`MARGIN` inches wider on every side
+    (what sticks out of the figure is kept), and cropped to every pixel that differs from the background
+    and to the frames of the axes, padded by ``savefig.pad_inches``. Should something reach the edge of
+    the wider canvas, ``savefig``'s own tight box is used.
+    """
+    img = None if _sticks_out(fig) else _drawn_with_margin(fig, dpi)
+    background = np.round(255 * np.asarray(fig.get_facecolor())).astype(np.uint8).view(np.uint32)
+    ink = img.view(np.uint32)[:, :, 0] != background if img is not None else np.zeros((1, 1), bool)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    if not rows.size or min(rows[0], cols[0]) == 0 or rows[-1] == ink.shape[0] - 1 or cols[-1] == ink.shape[1] - 1:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+        return buf.getvalue()
+    top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    width, height = fig.get_size_inches()
+    for ax in (ax for ax in fig.axes if ax.get_visible()):
+        x0, y0, x1, y1 = (np.asarray(ax.get_position().extents) * [width, height, width, height] + MARGIN) * dpi
+        top, bottom = min(top, ink.shape[0] - y1), max(bottom, ink.shape[0] - y0)
+        left, right = min(left, x0), max(right, x1)
+    pad = plt.rcParams["savefig.pad_inches"] * dpi
+    top, bottom = round(max(0, top - pad)), round(min(ink.shape[0], bottom + pad))
+    left, right = round(max(0, left - pad)), round(min(ink.shape[1], right + pad))
+    buf = io.BytesIO()
+    plt.imsave(buf, img[top:bottom, left:right], format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+def _sticks_out(fig) -> bool:
+    """Whether a text or a legend of the figure (what may be put anywhere) reaches past :data:`MARGIN`."""
+    renderer = fig.canvas.get_renderer()
+    width, height = fig.get_size_inches()
+    placed = [*fig.texts, *fig.legends] + [a for ax in fig.axes for a in (*ax.texts, ax.title, ax.get_legend())]
+    for artist in (a for a in placed if a is not None and a.get_visible()):
+        x0, y0, x1, y1 = artist.get_window_extent(renderer).extents / fig.dpi
+        if min(x0, y0) < -MARGIN or x1 > width + MARGIN or y1 > height + MARGIN:
+            return True
+    return False
+
+
+def _drawn_with_margin(fig, dpi: int) -> np.ndarray | None:
+    """The figure drawn once with :data:`MARGIN` inches of canvas around it: RGBA rows (None if the
+    canvas does not tell the size of what it drew)."""
+    width, height = fig.get_size_inches()
+    for ax in fig.axes:
+        ax.apply_aspect()  # the axes' final boxes, which the wider canvas keeps
+    raw = io.BytesIO()
+    box = Bbox.from_extents(-MARGIN, -MARGIN, width + MARGIN, height + MARGIN)
+    fig.savefig(raw, format="rgba", dpi=dpi, bbox_inches=box)
+    renderer = getattr(fig.canvas, "renderer", None)  # the canvas keeps the renderer it drew with
+    shape = np.asarray(renderer.buffer_rgba()).shape if renderer is not None else ()
+    return np.frombuffer(raw.getbuffer(), np.uint8).reshape(shape) if np.prod(shape) == raw.tell() else None
 
 
 def _control_widget(c: Control, static: bool) -> widgets.Widget:

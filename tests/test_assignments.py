@@ -22,8 +22,6 @@ from pathlib import Path
 import nbformat
 import numpy as np
 import pytest
-from nbgrader.api import Gradebook
-from nbgrader.preprocessors import ClearHiddenTests, ClearSolutions
 from scipy.optimize import brentq
 from traitlets.config import PyFileConfigLoader
 
@@ -44,6 +42,8 @@ def _source(cell) -> str:
 
 def _released(course: Path, path: Path):
     """A source notebook as nbgrader's generate_assignment releases it, with the course's configuration."""
+    from nbgrader.preprocessors import ClearHiddenTests, ClearSolutions  # nbgrader loads in a second: here only
+
     config = PyFileConfigLoader("nbgrader_config.py", path=str(course)).load_config()
     nb = nbformat.read(path, as_version=4)
     for pp in (ClearSolutions(config=config), ClearHiddenTests(config=config)):
@@ -232,6 +232,8 @@ def cycle(tmp_path_factory) -> dict:
     # and then) goes on with the right result when the timeout expires
     _nbgrader(out, "autograde", f"ch{CHAPTER}", "--Execute.timeout=20")
     _nbgrader(out, "generate_feedback", f"ch{CHAPTER}")
+    from nbgrader.api import Gradebook
+
     with Gradebook(f"sqlite:///{out / 'gradebook.db'}") as gb:
         for e in exercises:
             if not e.check:  # the lecturer gives the right answer its points, in the formgrader or so
@@ -242,6 +244,8 @@ def cycle(tmp_path_factory) -> dict:
 
 
 def _grades(cycle: dict, student: str) -> tuple[dict, object]:
+    from nbgrader.api import Gradebook
+
     with Gradebook(f"sqlite:///{cycle['out'] / 'gradebook.db'}") as gb:
         sub = gb.find_submission(f"ch{CHAPTER}", student)
         grades = {g.name: (g.score, g.max_score, g.needs_manual_grade) for nb in sub.notebooks for g in nb.grades}

@@ -5,13 +5,17 @@ Every function defined at the top level of a code cell of the students' edition 
 skeletons handed out with the exercises) is run through every check of
 :mod:`deltacourse.exercises`. If one passes, the edition hands the student that exercise's answer.
 The functions are compiled from their definitions alone, in a namespace that holds the notebook's
-imports and its set-up cell, so nothing else of the chapter has to run.
+imports and its set-up cell, so nothing else of the chapter has to run. A function whose parameters
+cannot take the arguments a check passes (it would raise TypeError on every hidden case) is not run
+through that check.
 """
 
 from __future__ import annotations
 
 import ast
 import contextlib
+import functools
+import inspect
 import io
 import json
 import signal
@@ -71,6 +75,38 @@ def defined_functions(nb: dict) -> tuple[str, list[ast.FunctionDef]]:
     return "\n".join(imports) + "\n" + (first or ""), functions
 
 
+@functools.cache
+def _arities(check) -> frozenset[int]:
+    """How many arguments ``check`` passes to the function it checks (a probe records its hidden cases);
+    ``None`` among them if it passes keywords too."""
+    seen = set()
+
+    def probe(*args, **kwargs):
+        seen.add(None if kwargs else len(args))
+        raise NotImplementedError
+
+    check(probe)
+    return frozenset(seen)
+
+
+def _can_take(fn, arities: frozenset[int]) -> bool:
+    """Whether ``fn`` can be called with one of ``arities`` positional arguments: one that cannot raises
+    TypeError on every hidden case and passes nothing, so its check need not run."""
+    try:
+        signature = inspect.signature(fn)
+    except (TypeError, ValueError):
+        return True
+    return not arities or None in arities or any(_binds(signature, n) for n in arities)
+
+
+def _binds(signature: inspect.Signature, n: int) -> bool:
+    try:
+        signature.bind(*range(n))
+    except TypeError:
+        return False
+    return True
+
+
 class _Timeout(Exception):
     pass
 
@@ -103,7 +139,7 @@ def leaks(nb: dict) -> list[str]:
             fn = ns.get(node.name)
             if not callable(fn):
                 continue
-            for check in CHECKS:
+            for check in (c for c in CHECKS if _can_take(fn, _arities(c))):
                 signal.alarm(SECONDS_PER_CHECK)
                 try:
                     with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():

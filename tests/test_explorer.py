@@ -6,8 +6,11 @@ a student gets in Jupyter, is exercised here: every kind of control, moved as a 
 
 from __future__ import annotations
 
+import io
+
 import ipywidgets as widgets
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 from deltacourse import explorer as ex
@@ -112,3 +115,69 @@ def test_render_turns_text_figures_and_html_into_one_pane():
     assert html.startswith('<pre class="deltacourse-pane-text">k = 2\n</pre><img class="deltacourse-pane-figure"')
     assert 'src="data:image/png;base64,' in html and html.endswith("<em>done</em>")
     assert plt.get_fignums() == before  # the figure is closed
+
+
+def _tight(fig, dpi):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    return plt.imread(io.BytesIO(buf.getvalue()))
+
+
+def _ink(img):
+    """The part of an image that is not background, as (its pixels, its size)."""
+    ink = np.any(img[:, :, :3] < 1.0, axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    return img[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]
+
+
+def _border(img):
+    """The blank rows and columns above, below, left and right of what an image shows."""
+    ink = np.any(img[:, :, :3] < 1.0, axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    return np.array([rows[0], img.shape[0] - 1 - rows[-1], cols[0], img.shape[1] - 1 - cols[-1]])
+
+
+def _figures():
+    fig, ax = plt.subplots(figsize=(4.8, 3.6))  # no layout: the x label sits on the figure's lower edge
+    ax.plot([0, 1], [0, 2e4])
+    ax.set(xlabel="x [m]", ylabel="y", title="label at the edge")
+    yield "label at the edge", fig, False
+    fig, ax = plt.subplots(figsize=(4, 3))  # a legend beside the axes, out of the figure
+    ax.plot([0, 1], label="legend")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    yield "legend outside", fig, False
+    fig, axs = plt.subplots(1, 2, figsize=(6, 3))  # equal aspect, axes switched off: their frames count
+    for ax in axs:
+        ax.plot([0, 0.2], [0, 0.1], "k")
+        ax.set(xlim=(-1, 1), ylim=(-1, 1), aspect="equal")
+        ax.axis("off")
+    fig.tight_layout()
+    yield "axes off", fig, False
+    fig, ax = plt.subplots(figsize=(3, 2))  # text far beyond the wider canvas: savefig's own box
+    ax.plot([0, 1])
+    fig.text(1.6, 0.5, "far out")
+    yield "far out", fig, True
+
+
+@pytest.mark.parametrize("dpi", [80, 100])
+def test_a_pane_figure_is_cropped_as_savefig_crops_it(dpi, monkeypatch):
+    for name, fig, falls_back in _figures():
+        tight = _tight(fig, dpi)
+        saved, savefig = [], fig.savefig
+
+        def recording(*args, _saved=saved, _savefig=savefig, **kw):
+            _saved.append(kw.get("bbox_inches"))
+            return _savefig(*args, **kw)
+
+        monkeypatch.setattr(fig, "savefig", recording)
+        png = plt.imread(io.BytesIO(ex._png(fig, dpi)))
+        assert [b == "tight" for b in saved] == [falls_back], name  # one draw: savefig's tight box only if far out
+        assert abs(png.shape[0] - tight.shape[0]) <= 3 and abs(png.shape[1] - tight.shape[1]) <= 3, name
+        if name != "axes off" and not falls_back:  # the blank border is the pad (the frames of axes off count)
+            assert np.all(np.abs(_border(png) - plt.rcParams["savefig.pad_inches"] * dpi) <= 1), name
+        a, b = _ink(png), _ink(tight)  # the same drawing, up to a shift by part of a pixel
+        rows, cols = min(a.shape[0], b.shape[0]) - 1, min(a.shape[1], b.shape[1]) - 1
+        assert abs(a.shape[0] - b.shape[0]) <= 1 and abs(a.shape[1] - b.shape[1]) <= 1, name
+        shifted = [a[i : i + rows, j : j + cols] - b[:rows, :cols] for i in (0, 1) for j in (0, 1)]
+        assert min(np.abs(d).mean() for d in shifted) < 0.02, name
+        plt.close(fig)

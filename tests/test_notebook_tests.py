@@ -64,3 +64,24 @@ def test_a_course_notebook_that_passed_is_kept_with_its_state(pytester, tmp_path
     code = [c for c in executed.cells if c.cell_type == "code"]
     assert [c.execution_count for c in code] == list(range(1, len(code) + 1))
     assert any(c.outputs for c in code) and executed.metadata.language_info.name == "python"
+
+
+def test_a_kernel_that_dies_on_start_is_started_once_more(pytester):
+    # as when both workers' kernels are handed the same free port: the first start fails, the second runs
+    pytester.makeconftest(
+        """
+        import nbclient
+
+        started = nbclient.NotebookClient.setup_kernel
+
+        def setup_kernel(self, **kw):
+            if not getattr(nbclient, "died_once", False):
+                nbclient.died_once = True
+                raise RuntimeError("Kernel died before replying to kernel_info")
+            return started(self, **kw)
+
+        nbclient.NotebookClient.setup_kernel = setup_kernel
+        """
+    )
+    nb = _notebook(pytester.path / "restart.ipynb", "x = 1", "print(x + 1)")  # beside the conftest
+    _run(pytester, str(nb)).assert_outcomes(passed=2)

@@ -378,6 +378,8 @@ c.ClearSolutions.text_stub = "YOUR ANSWER HERE"
 # every page runs as a whole; its longest cell takes seconds. A kernel that now and then waits before a cell
 # (ipykernel 7 with nbgrader) goes on when the timeout expires, with the right result
 c.Execute.timeout = 120
+# a student's kernel is stopped at once when the notebook has run, instead of being asked to wind down
+c.Execute.shutdown_kernel = "immediate"
 # the feedback shows the test cells' output (the check's message, the points), not their hidden seed
 c.GenerateFeedback.preprocessors = [GetGrades, ClearHiddenTests, CSSHTMLHeaderPreprocessor]
 

@@ -37,6 +37,9 @@ ROOT = stale.ROOT
 #: the book's execution settings (its timeout per cell)
 EXECUTE = yaml.safe_load((ROOT / "_config.yml").read_text())["execute"]
 STATIC = {"DELTACOURSE_STATIC_WIDGETS": "1"}
+#: tries to start a notebook's kernel: the kernel manager picks free ports and the kernel then binds them, so
+#: the kernels that both workers start at the same moment can be handed the same port (the second one dies)
+KERNEL_STARTS = 2
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 
@@ -86,7 +89,13 @@ class NotebookFile(pytest.File):
             resources={"metadata": {"path": str(self.path.parent)}},
         )
         self._kernel = contextlib.ExitStack()
-        self._kernel.enter_context(self.client.setup_kernel(env={**os.environ, **STATIC}))
+        for attempt in range(KERNEL_STARTS):
+            try:
+                self._kernel.enter_context(self.client.setup_kernel(env={**os.environ, **STATIC}))
+                break
+            except RuntimeError as err:  # a port the kernel was given was taken before it could listen on it
+                if attempt + 1 == KERNEL_STARTS or "Kernel died before replying" not in str(err):
+                    raise
         self.nb.metadata["language_info"] = run_sync(_language_info)(self.client)
 
     def teardown(self) -> None:
