@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
 import nbformat
 import pytest
+from nbclient import NotebookClient
 
-JUPYTER = Path(sys.executable).parent / "jupyter"
 SPEC = Path(sys.prefix) / "share" / "jupyter" / "kernels" / "python3" / "kernel.json"
 WARNING = "without encryption"
 
@@ -23,10 +21,10 @@ def _notebook(path: Path) -> Path:
     return path
 
 
-def _execute(nb: Path, out: Path, kernel: str = "python3", env=None) -> subprocess.CompletedProcess:
-    cmd = [str(JUPYTER), "nbconvert", "--to", "notebook", "--execute", str(nb), "--output", str(out),
-           f"--ExecutePreprocessor.kernel_name={kernel}"]  # fmt: skip
-    return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+def _execute(nb: Path, capfd, kernel: str = "python3") -> tuple[nbformat.NotebookNode, str]:
+    """Run a notebook as the book's builder runs it (nbclient); returns it and what its kernel wrote to stderr."""
+    executed = NotebookClient(nbformat.read(nb, 4), kernel_name=kernel, timeout=120).execute()
+    return executed, capfd.readouterr().err  # the kernel writes to the stderr it inherits
 
 
 @pytest.mark.skipif(not SPEC.exists(), reason="the course's kernel is installed by make")
@@ -36,18 +34,18 @@ def test_the_course_kernel_names_the_encrypting_provisioner():
 
 
 @pytest.mark.skipif(not SPEC.exists(), reason="the course's kernel is installed by make")
-def test_a_notebook_runs_without_the_plain_text_warning_and_a_plain_kernel_would_warn(tmp_path):
+def test_a_notebook_runs_without_the_plain_text_warning_and_a_plain_kernel_would_warn(tmp_path, capfd, monkeypatch):
     nb = _notebook(tmp_path / "nb.ipynb")
-    run = _execute(nb, tmp_path / "out.ipynb")
-    assert run.returncode == 0, run.stderr
-    assert WARNING not in run.stderr
-    assert nbformat.read(tmp_path / "out.ipynb", 4).cells[0].outputs[0]["text"] == "42\n"
+    executed, stderr = _execute(nb, capfd)
+    assert WARNING not in stderr
+    assert executed.cells[0].outputs[0]["text"] == "42\n"
     # the same kernel without the provisioner: the warning the course's kernel avoids
     spec = json.loads(SPEC.read_text())
     spec["metadata"].pop("kernel_provisioner")
     plain = tmp_path / "kernels" / "plain"
     plain.mkdir(parents=True)
     (plain / "kernel.json").write_text(json.dumps(spec))
-    run = _execute(nb, tmp_path / "plain.ipynb", "plain", dict(os.environ, JUPYTER_PATH=str(tmp_path)))
-    assert run.returncode == 0, run.stderr
-    assert WARNING in run.stderr
+    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path))
+    executed, stderr = _execute(nb, capfd, "plain")
+    assert executed.cells[0].outputs[0]["text"] == "42\n"
+    assert WARNING in stderr
