@@ -168,30 +168,44 @@ def _png(fig, dpi: int) -> bytes:
 
     ``savefig`` lays a figure out three times to find its tight box, and a study's panes are most of the
     book's build time. Here the figure is drawn once, on a canvas :data:`MARGIN` inches wider on every side
-    (what sticks out of the figure is kept), and cropped to every pixel that differs from the background
-    and to the frames of the axes, padded by ``savefig.pad_inches``. Should something reach the edge of
-    the wider canvas, ``savefig``'s own tight box is used.
+    (what sticks out of the figure is kept), and cropped by :func:`_crop_box`. Should a text or a legend
+    lie beyond the margin, or the drawing reach the edge of the wider canvas, ``savefig``'s own tight box
+    is used.
     """
     img = None if _sticks_out(fig) else _drawn_with_margin(fig, dpi)
-    background = np.round(255 * np.asarray(fig.get_facecolor())).astype(np.uint8).view(np.uint32)
-    ink = img.view(np.uint32)[:, :, 0] != background if img is not None else np.zeros((1, 1), bool)
-    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
-    if not rows.size or min(rows[0], cols[0]) == 0 or rows[-1] == ink.shape[0] - 1 or cols[-1] == ink.shape[1] - 1:
-        buf = io.BytesIO()
+    box = None if img is None else _crop_box(fig, img, dpi)
+    buf = io.BytesIO()
+    if box is None:
         fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-        return buf.getvalue()
+    else:
+        top, bottom, left, right = box
+        plt.imsave(buf, img[top:bottom, left:right], format="png", dpi=dpi)
+    return buf.getvalue()
+
+
+def _crop_box(fig, img: np.ndarray, dpi: int) -> tuple[int, int, int, int] | None:
+    """Rows and columns ``(top, bottom, left, right)`` of ``img`` (drawn by :func:`_drawn_with_margin`) to keep:
+    every pixel that differs from the background, and the frames of the axes (so that a pane keeps its
+    size when what it draws moves), padded by ``savefig.pad_inches``; None if the drawing reaches the edge."""
+    background = np.round(255 * np.asarray(fig.get_facecolor())).astype(np.uint8).view(np.uint32)
+    ink = img.view(np.uint32)[:, :, 0] != background  # one 32-bit word per RGBA pixel
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    n_rows, n_cols = ink.shape
+    if not rows.size or min(rows[0], cols[0]) == 0 or rows[-1] == n_rows - 1 or cols[-1] == n_cols - 1:
+        return None
     top, bottom, left, right = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
     width, height = fig.get_size_inches()
     for ax in (ax for ax in fig.axes if ax.get_visible()):
         x0, y0, x1, y1 = (np.asarray(ax.get_position().extents) * [width, height, width, height] + MARGIN) * dpi
-        top, bottom = min(top, ink.shape[0] - y1), max(bottom, ink.shape[0] - y0)
+        top, bottom = min(top, n_rows - y1), max(bottom, n_rows - y0)  # image rows run downwards
         left, right = min(left, x0), max(right, x1)
     pad = plt.rcParams["savefig.pad_inches"] * dpi
-    top, bottom = round(max(0, top - pad)), round(min(ink.shape[0], bottom + pad))
-    left, right = round(max(0, left - pad)), round(min(ink.shape[1], right + pad))
-    buf = io.BytesIO()
-    plt.imsave(buf, img[top:bottom, left:right], format="png", dpi=dpi)
-    return buf.getvalue()
+    return (
+        round(max(0, top - pad)),
+        round(min(n_rows, bottom + pad)),
+        round(max(0, left - pad)),
+        round(min(n_cols, right + pad)),
+    )
 
 
 def _sticks_out(fig) -> bool:
