@@ -123,18 +123,23 @@ def _tight(fig, dpi):
     return plt.imread(io.BytesIO(buf.getvalue()))
 
 
-def _ink(img):
-    """The part of an image that is not background, as (its pixels, its size)."""
+def _ink_box(img):
+    """The first and last row and column of an image that are not background."""
     ink = np.any(img[:, :, :3] < 1.0, axis=2)
     rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
-    return img[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]
+    return rows[0], rows[-1], cols[0], cols[-1]
+
+
+def _ink(img):
+    """The part of an image that is not background."""
+    r0, r1, c0, c1 = _ink_box(img)
+    return img[r0 : r1 + 1, c0 : c1 + 1]
 
 
 def _border(img):
     """The blank rows and columns above, below, left and right of what an image shows."""
-    ink = np.any(img[:, :, :3] < 1.0, axis=2)
-    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
-    return np.array([rows[0], img.shape[0] - 1 - rows[-1], cols[0], img.shape[1] - 1 - cols[-1]])
+    r0, r1, c0, c1 = _ink_box(img)
+    return np.array([r0, img.shape[0] - 1 - r1, c0, img.shape[1] - 1 - c1])
 
 
 def _figures():

@@ -359,7 +359,15 @@ def _solve_free(
 
     def solve(opts):
         return solve_on_path(
-            _delta_mechanics(robot), joint_path.q, s0, tmax, tf[-1] / n, u0, equal_steps, max_rounds, opts
+            _delta_mechanics(robot),
+            joint_path.q,
+            s0,
+            tmax,
+            tf[-1] / n,
+            u_guess=u0,
+            equal_steps=equal_steps,
+            max_rounds=max_rounds,
+            ipopt_options=opts,
         )
 
     sol = solve(options)
