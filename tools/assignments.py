@@ -44,6 +44,8 @@ from pathlib import Path
 
 from editions import ROOT, strip_solution_directives
 
+from deltacourse.grade.cells import test_cell_source
+
 CODE_POINTS = 10  # an autograded code exercise
 OPEN_POINTS = 5  # a manually graded open question
 CHECK_CALL = re.compile(r"\b(check_\w+)\((\w+)")
@@ -151,34 +153,6 @@ def answer_source(skeleton: str, solution: str) -> str:
     return "\n".join(lines + region)
 
 
-def grading_source(check: str, function: str, seed: int, points: int) -> str:
-    """The autograded test cell: a visible comment, then the hidden call of the check with the seed.
-
-    Its last line is the score, ``points * n_passed / n_cases``; nbgrader reads a number as partial
-    credit. Warnings and the student's writes to stderr are held back: nbgrader scores any text on
-    stderr as a failed test.
-    """
-    return "\n".join(
-        [
-            f"# Graded: {check} on hidden cases, {points} points in proportion to the cases {function} gets right.",
-            "### BEGIN HIDDEN TESTS",
-            "import contextlib as _contextlib",
-            "import io as _io",
-            "import warnings as _warnings",
-            "",
-            f"from deltacourse.exercises import {check} as _check",
-            "from deltacourse.exercises.runner import grading as _grading",
-            "",
-            "with _grading(), _warnings.catch_warnings(), _contextlib.redirect_stderr(_io.StringIO()):",
-            '    _warnings.simplefilter("ignore")',
-            f'    _graded = _check(globals().get("{function}"), seed={seed})',
-            "print(_graded)",
-            f"round({points} * _graded.n_passed / _graded.n_cases, 2)",
-            "### END HIDDEN TESTS",
-        ]
-    )
-
-
 def _nbgrader(grade_id: str, *, grade: bool, solution: bool, locked: bool, points: int | None = None) -> dict:
     """A cell's nbgrader metadata (schema 3): answer cell, autograded test cell, manually graded answer."""
     meta = {"grade": grade, "grade_id": grade_id, "locked": locked, "schema_version": 3, "solution": solution}
@@ -282,7 +256,7 @@ def _exercise_cells(cells: list, base_seed: int, notebook: str) -> tuple[list, l
                 if call:
                     check, function, seed = call.group(1), call.group(2), exercise_seed(base_seed, label)
                     meta = _nbgrader(f"{label}-test", grade=True, solution=False, locked=True, points=points)
-                    out.append(_code(f"{label}-test", grading_source(check, function, seed, points), meta))
+                    out.append(_code(f"{label}-test", test_cell_source(check, function, seed, points), meta))
                     exercises.append(Exercise(notebook, label, check, function, points, seed))
             elif cell["cell_type"] == "markdown" and "{solution}" in _source(cell):
                 if not call:

@@ -32,7 +32,7 @@ import numpy as np
 from ..planning import Circle, Rectangle
 from ..robot import DeltaRobot, UnreachableError
 
-__all__ = ["CheckResult", "CheckFailure", "ReferenceUnavailableError", "grading"]
+__all__ = ["CheckResult", "CheckFailure", "ReferenceUnavailableError", "grading", "disable"]
 
 
 # ====================================================================== the verdict
@@ -150,24 +150,50 @@ def _reference_name(fn: types.FunctionType) -> str:
     return fn.__qualname__ if "." in fn.__qualname__ else f"{fn.__module__}.{fn.__qualname__}"
 
 
-@contextmanager
-def _unavailable(references: tuple) -> Iterator[None]:
-    """While the block runs, calling any of ``references`` raises :class:`ReferenceUnavailableError`.
+def disable(references) -> list[tuple[types.FunctionType, types.CodeType, dict | None]]:
+    """Make every one of ``references`` raise :class:`ReferenceUnavailableError` when called.
 
-    The functions' code is swapped (and restored in ``finally``), not their names, so that every way of
-    reaching them fails: ``robot.ik``, ``DeltaRobot.ik``, a bound method saved before, ``from ... import``.
+    The functions' code is swapped, not their names, so that every way of reaching them fails:
+    ``robot.ik``, ``DeltaRobot.ik``, a bound method saved before, ``from ... import``. Returns what
+    :func:`_restore` needs to undo it; the grader's worker process (:mod:`deltacourse.grade.worker`)
+    drops that, so the references' code is gone from the process that runs a student's code.
+
+    >>> from deltacourse import DeltaRobot
+    >>> undo = disable([DeltaRobot.ik])
+    >>> DeltaRobot().ik([0, 0, -0.4])
+    Traceback (most recent call last):
+    ...
+    deltacourse.exercises.runner.ReferenceUnavailableError: DeltaRobot.ik is the package's own answer ...
+    >>> _restore(undo); DeltaRobot().ik([0, 0, -0.4]).shape
+    (3,)
     """
     swapped = []
+    for fn in [_plain_function(r) for r in references]:  # all checked before the first is swapped
+        swapped.append((fn, fn.__code__, fn.__kwdefaults__))
+        fn.__code__ = _refused.__code__
+        fn.__kwdefaults__ = {"_dc_error": ReferenceUnavailableError, "_dc_reference": _reference_name(fn)}
+    return swapped
+
+
+def _restore(swapped) -> None:
+    for fn, code, kwdefaults in reversed(swapped):
+        fn.__code__ = code
+        fn.__kwdefaults__ = kwdefaults
+
+
+@contextmanager
+def _unavailable(references: tuple) -> Iterator[None]:
+    """While the block runs, calling any of ``references`` raises :class:`ReferenceUnavailableError`."""
+    swapped = []
     try:
-        for fn in map(_plain_function, references):
-            swapped.append((fn, fn.__code__, fn.__kwdefaults__))
-            fn.__code__ = _refused.__code__
-            fn.__kwdefaults__ = {"_dc_error": ReferenceUnavailableError, "_dc_reference": _reference_name(fn)}
+        swapped = disable(references)
         yield
     finally:
-        for fn, code, kwdefaults in reversed(swapped):
-            fn.__code__ = code
-            fn.__kwdefaults__ = kwdefaults
+        _restore(swapped)
+
+
+#: set by the grader (:mod:`deltacourse.grade.verify`) while it reads a check: told every check's references
+_OBSERVER: ContextVar[Callable[[tuple], None] | None] = ContextVar("deltacourse_exercises_observer", default=None)
 
 
 # ====================================================================== formatting
@@ -295,6 +321,9 @@ def _run(
     right answers; the message names the first exception ``fn`` raised, or else the first wrong case.
     """
     n = len(cases)
+    observer = _OBSERVER.get()
+    if observer is not None:
+        observer(tuple(references))
     if not callable(fn):
         return _verdict(
             False,
