@@ -11,7 +11,7 @@ DELTACOURSE_BUILD_ID := $(shell date +%s%N)
 endif
 export DELTACOURSE_BUILD_ID
 
-.PHONY: help install vendor no-strays book book-strict book-student student-notebooks assignments browser-test test unit notebooks lint lab clean lock benchmarks
+.PHONY: help install vendor no-strays book book-strict book-student student-notebooks assignments grade browser-test test unit notebooks lint lab clean lock benchmarks
 
 help:
 	@echo "make book    build the HTML book (every notebook executed) into _build/html"
@@ -20,6 +20,7 @@ help:
 	@echo "make lab     JupyterLab on the notebooks"
 	@echo "make book-student / make student-notebooks   the students' edition, without solutions"
 	@echo "make assignments   graded assignments, one per chapter: an nbgrader course in _build/assignments"
+	@echo "make grade ASSIGNMENT=chN [JOBS=N]   autograde and verify the submissions of an assignment there"
 	@echo "make browser-test   the built book in headless Chromium, offline"
 	@echo "make vendor  refresh the book's committed JavaScript from its pinned npm packages (needs npm)"
 	@echo "make clean   remove the build and the virtual environment"
@@ -91,6 +92,13 @@ student-notebooks: $(STAMP)
 # an nbgrader course folder: nbgrader_config.py and source/chN, one assignment per chapter (book/lecturers.md)
 assignments: $(STAMP)
 	$(PY) tools/assignments.py --out _build/assignments
+
+# grade the submissions of one assignment of that folder: nbgrader's autograde, then the verification of every code
+# exercise in processes of its own, the verified points in the gradebook and _build/assignments/reports/chN.csv
+JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+grade: $(STAMP)
+	@test -n "$(ASSIGNMENT)" || { echo "usage: make grade ASSIGNMENT=chN [JOBS=$(JOBS)]"; exit 2; }
+	$(BIN)/deltacourse grade _build/assignments $(ASSIGNMENT) --jobs $(JOBS)
 
 book-student: $(STAMP)
 	$(PY) tools/editions.py book --out _build/student-src

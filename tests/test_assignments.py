@@ -1,32 +1,24 @@
-"""The graded assignments (tools/assignments.py): the course folder of every chapter, and nbgrader's cycle.
+"""The graded assignments (tools/assignments.py): the course folder of every chapter.
 
 For every chapter: the released notebooks (nbgrader's own preprocessors with the course's configuration)
 show the students' edition's skeletons and no solution, seed or model answer; every code exercise has
-one autograded test cell and every open question one manually graded cell. For chapter 1, nbgrader's
-real cycle in a temporary course folder with its default database: generate the assignment, three
-students submit (the solution, typical mistakes, the skeletons untouched), autograde, feedback, and
-the gradebook: full marks, partial marks with the check's message in the feedback, zero.
+one autograded test cell and every open question one manually graded cell. nbgrader's real cycle, with
+the verification of ``deltacourse grade``, is tests/test_grading.py.
 """
 
 from __future__ import annotations
 
-import copy
-import html
 import json
-import os
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 import nbformat
-import numpy as np
 import pytest
-from scipy.optimize import brentq
 from traitlets.config import PyFileConfigLoader
 
 from deltacourse import exercises as ex
-from deltacourse.exercises.runner import grading
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tools"))
@@ -153,155 +145,3 @@ def test_make_assignments_writes_the_course_folder(tmp_path):
     assert run.returncode == 0, run.stderr
     assert "ch1: 2 notebooks, 3 autograded exercises" in run.stdout
     assert sorted(p.name for p in (tmp_path / "source").iterdir()) == ["ch1", "ch2"]
-
-
-# ====================================================================== nbgrader's cycle, chapter 1
-#: the typical mistakes of tests/test_exercises.py's WRONG, as a student writes them (and the package's answer)
-MISTAKES = {
-    "home_height": "def home_height(robot):\n    return robot.home_z  # the package's answer\n",
-    "lumped_masses": (
-        "def lumped_masses(robot):\n"
-        "    tip = robot.m_elbow + 2 * robot.r * robot.mb\n"
-        "    m_arm = robot.ma + tip\n"
-        "    m_nt = robot.mc + 6 * (1 - robot.r) * robot.mb      # forgets the payload\n"
-        "    ib, r_gb = robot.im + robot.la**2 * (robot.ma / 3 + tip), robot.la * (robot.ma / 2 + tip) / m_arm\n"
-        "    return ib, m_nt, m_arm, r_gb\n"
-    ),
-    "axis_angle": (
-        "def axis_angle(robot, z):\n"
-        "    theta = brentq(lambda th: robot.fk([th, th, th])[2] - z, -0.5, 1.5, xtol=1e-13)\n"
-        "    return np.rad2deg(theta)                             # degrees\n"
-    ),
-}
-HINTS = {
-    "home_height": "called DeltaRobot.home_z, the package's own answer to this exercise",
-    "lumped_masses": "m_nt is wrong",
-    "axis_angle": "this looks like degrees",
-}
-
-
-def _stub(function: str) -> re.Pattern:
-    return re.compile(rf"^def {function}\(.*?raise NotImplementedError\(\"your code here\"\)\n", re.M | re.S)
-
-
-def _nbgrader(course: Path, *args: str) -> str:
-    bin_dir = str(Path(sys.executable).parent)  # the course's environment: its alembic, its kernels
-    env = {**os.environ, "PATH": bin_dir + os.pathsep + os.environ.get("PATH", ""), "JUPYTER_PREFER_ENV_PATH": "1"}
-    try:
-        run = subprocess.run(
-            [sys.executable, "-m", "nbgrader", *args], cwd=course, env=env, capture_output=True, text=True, timeout=300
-        )
-    except subprocess.TimeoutExpired as exc:
-        log = (exc.stderr or b"").decode(errors="replace") if isinstance(exc.stderr, bytes) else exc.stderr or ""
-        pytest.fail(f"nbgrader {' '.join(args)} did not finish in 300 s; its log ends:\n{log[-3000:]}")
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    return run.stderr
-
-
-def _submit(course: Path, student: str, notebooks: dict) -> None:
-    folder = course / "submitted" / student / f"ch{CHAPTER}"
-    folder.mkdir(parents=True)
-    for name, nb in notebooks.items():
-        nbformat.write(nb, folder / name)
-
-
-@pytest.fixture(scope="module")
-def cycle(tmp_path_factory) -> dict:
-    """Generate, submit (right, wrong, empty), autograde and give feedback; the lecturer grades by hand."""
-    out = tmp_path_factory.mktemp("cycle")
-    exercises = assignments.write_course(out, [CHAPTER], seed=SEED)[f"ch{CHAPTER}"]
-    _nbgrader(out, "generate_assignment", f"ch{CHAPTER}")
-    release = out / "release" / f"ch{CHAPTER}"
-    released = {p.name: nbformat.read(p, as_version=4) for p in sorted(release.glob("*.ipynb"))}
-    right = {name: nbformat.read(out / "source" / f"ch{CHAPTER}" / name, as_version=4) for name in released}
-    first = sorted(right)[0]
-    right[first].cells.append(nbformat.v4.new_code_cell("import sys\nprint('kernel prefix:', sys.prefix)"))
-    wrong = copy.deepcopy(released)
-    for e in exercises:
-        cells = _grade_cells(wrong[e.notebook])
-        if e.check:
-            cell = cells[f"{e.label}-answer"]
-            cell.source, n = _stub(e.function).subn(MISTAKES[e.function], cell.source)
-            assert n == 1, e.label
-        else:
-            cells[f"{e.label}-answer"].source = "**Your answer:**\n\nIt gets faster."
-    _submit(out, "right", right)
-    _submit(out, "wrong", wrong)
-    _submit(out, "empty", released)
-    # chapter 1's cells take a second or two; a kernel that waits before a cell (ipykernel 7 under nbgrader, now
-    # and then) goes on with the right result when the timeout expires
-    _nbgrader(out, "autograde", f"ch{CHAPTER}", "--Execute.timeout=20")
-    _nbgrader(out, "generate_feedback", f"ch{CHAPTER}")
-    from nbgrader.api import Gradebook
-
-    with Gradebook(f"sqlite:///{out / 'gradebook.db'}") as gb:
-        for e in exercises:
-            if not e.check:  # the lecturer gives the right answer its points, in the formgrader or so
-                grade = gb.find_grade(f"{e.label}-answer", Path(e.notebook).stem, f"ch{CHAPTER}", "right")
-                grade.manual_score, grade.needs_manual_grade = e.points, False  # as the formgrader saves it
-        gb.db.commit()
-    return {"out": out, "exercises": exercises}
-
-
-def _grades(cycle: dict, student: str) -> tuple[dict, object]:
-    from nbgrader.api import Gradebook
-
-    with Gradebook(f"sqlite:///{cycle['out'] / 'gradebook.db'}") as gb:
-        sub = gb.find_submission(f"ch{CHAPTER}", student)
-        grades = {g.name: (g.score, g.max_score, g.needs_manual_grade) for nb in sub.notebooks for g in nb.grades}
-        return grades, (sub.score, sub.max_score, sub.needs_manual_grade)
-
-
-def _feedback(cycle: dict, student: str) -> str:
-    folder = cycle["out"] / "feedback" / student / f"ch{CHAPTER}"
-    return html.unescape("\n".join(p.read_text() for p in sorted(folder.glob("*.html"))))
-
-
-def test_the_solution_earns_full_marks_in_the_venvs_kernel(cycle):
-    grades, (score, max_score, manual) = _grades(cycle, "right")
-    for e in cycle["exercises"]:
-        grade_id = f"{e.label}-test" if e.check else f"{e.label}-answer"
-        assert grades[grade_id][:2] == (e.points, e.points), e.label
-    assert score == max_score == sum(e.points for e in cycle["exercises"]) and not manual
-    first = sorted({e.notebook for e in cycle["exercises"]})[0]
-    graded = nbformat.read(cycle["out"] / "autograded" / "right" / f"ch{CHAPTER}" / first, as_version=4)
-    printed = [o.get("text", "") for c in graded.cells if c.cell_type == "code" for o in c.outputs]
-    assert f"kernel prefix: {sys.prefix}\n" in printed
-    assert "Check passed" in _feedback(cycle, "right")
-
-
-def test_typical_mistakes_earn_partial_marks_and_the_checks_message(cycle):
-    grades, (score, max_score, manual) = _grades(cycle, "wrong")
-    feedback = _feedback(cycle, "wrong")
-    namespace = {"np": np, "brentq": brentq}
-    for e in (e for e in cycle["exercises"] if e.check):
-        exec(MISTAKES[e.function], namespace)  # noqa: S102 - the student's code, as the kernel ran it
-        with grading():
-            verdict = getattr(ex, e.check)(namespace[e.function], seed=e.seed)
-        expected = round(e.points * verdict.n_passed / verdict.n_cases, 2)
-        assert grades[f"{e.label}-test"][0] == pytest.approx(expected), e.label
-        assert HINTS[e.function] in verdict.message and verdict.message in feedback
-    partial = grades[f"{_label(cycle, 'lumped_masses')}-test"][0]
-    assert 0 < partial < assignments.CODE_POINTS  # the hidden robots with a payload are wrong, the others right
-    assert grades[f"{_label(cycle, 'home_height')}-test"][0] == 0  # the package's answer earns nothing
-    assert manual and score == pytest.approx(partial) and max_score == sum(e.points for e in cycle["exercises"])
-
-
-def _label(cycle: dict, function: str) -> str:
-    return next(e.label for e in cycle["exercises"] if e.function == function)
-
-
-def test_the_untouched_skeletons_earn_zero(cycle):
-    grades, (score, max_score, manual) = _grades(cycle, "empty")
-    assert all(g[0] == 0 for g in grades.values()) and score == 0 and max_score > 0
-    assert not manual  # an unchanged answer cell scores 0 without a lecturer
-    assert "replace the `raise NotImplementedError` of the skeleton by your code" in _feedback(cycle, "empty")
-
-
-def test_the_hidden_seeds_stay_with_the_lecturer(cycle):
-    seeds = [str(e.seed) for e in cycle["exercises"] if e.seed] + [str(SEED)]
-    for folder in ("release", "feedback"):
-        for path in (cycle["out"] / folder).rglob("*.*"):
-            text = path.read_text(errors="replace")
-            for seed in seeds:
-                assert not re.search(rf"\b{seed}\b", text), (path, seed)

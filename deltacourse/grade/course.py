@@ -267,7 +267,9 @@ def _flag(outcome: Outcome, found: list[tamper.Finding], kernel: float | None, v
         reasons.append(outcome.failure[1].rstrip("."))
     reasons += [f"refused while verified: {r}" for r in dict.fromkeys(outcome.refused[:2])]
     replaced = [c for c in outcome.changed if not c.startswith("the code of ")]
-    replaced += [c for c in outcome.changed if c.startswith("the code of ") and c[len("the code of ") :] not in replaced]
+    replaced += [
+        c for c in outcome.changed if c.startswith("the code of ") and c[len("the code of ") :] not in replaced
+    ]
     if replaced:
         reasons.append("replaced " + ", ".join(replaced[:3]) + (" ..." if len(replaced) > 3 else ""))
     if kernel is not None and abs(kernel - verified) > 0.005:
@@ -329,7 +331,9 @@ def _write_reports(coursedir, assignment: str, rows: list[Row]) -> tuple[Path, P
         writer.writerow(columns)
         for r in rows:
             kernel = "" if r.kernel_points is None else f"{r.kernel_points:g}"
-            writer.writerow([r.student, r.notebook, r.exercise, kernel, f"{r.verified_points:g}", f"{r.max_points:g}", r.flag])
+            writer.writerow(
+                [r.student, r.notebook, r.exercise, kernel, f"{r.verified_points:g}", f"{r.max_points:g}", r.flag]
+            )
     json_path.write_text(json.dumps([asdict(r) for r in rows], indent=1))
     return csv_path, json_path
 
@@ -340,7 +344,7 @@ def grade(
     assignment: str,
     *,
     jobs: int = 1,
-    limits: Limits = Limits(),
+    limits: Limits | None = None,
     students: list[str] | None = None,
     autograde: bool = True,
     force: bool = False,
@@ -357,8 +361,9 @@ def grade(
         The assignment, e.g. ``"ch2"``.
     jobs : int
         How many students are autograded and verified at a time (one process each).
-    limits : Limits
-        Seconds per hidden case and per cell, and memory, for a student's code in the verification.
+    limits : Limits, optional
+        Seconds per hidden case and per cell, and memory, for a student's code in the verification
+        (default ``Limits()``: 10 s, 120 s, 2 GiB).
     students : list of str, optional
         Only these students (default: every submission).
     autograde : bool
@@ -370,6 +375,9 @@ def grade(
     """
     if not isinstance(jobs, int) or isinstance(jobs, bool) or not 1 <= jobs <= 64:
         raise ValueError(f"jobs must be an integer from 1 to 64, got {jobs!r}")
+    limits = Limits() if limits is None else limits
+    if not isinstance(limits, Limits):
+        raise ValueError(f"limits must be a deltacourse.grade.verify.Limits, got {limits!r}")
     coursedir = _course(Path(course_dir), assignment)
     who = _submitted(coursedir, assignment, students)
     autograde_seconds = _autograde(coursedir, assignment, who, jobs, force, progress) if autograde else 0.0
@@ -394,7 +402,9 @@ def grade(
             path = _folder(coursedir, "submitted", s, assignment) / f"{notebook}.ipynb"
             submission = json.loads(path.read_text()) if path.exists() else None
             found = _findings(submission)
-            tests = {cells.grade_id(c): i for i, c in enumerate((submission or {}).get("cells", [])) if cells.is_test(c)}
+            tests = {
+                cells.grade_id(c): i for i, c in enumerate((submission or {}).get("cells", [])) if cells.is_test(c)
+            }
             for e in mine:
                 outcome = outcomes[(s, e.label)]
                 result = verdict(getattr(exercises, e.check), e.seed, outcome, e.function)
@@ -402,14 +412,25 @@ def grade(
                 before = tests.get(f"{e.label}-test", 10**9)
                 flag = _flag(outcome, [f for i, f in found if i < before], kernel[(s, e.label)], verified)
                 rows.append(
-                    Row(s, notebook, e.label, kernel[(s, e.label)], verified, points[e.label], flag,
-                        result.message, round(outcome.seconds, 3))
+                    Row(
+                        s,
+                        notebook,
+                        e.label,
+                        kernel[(s, e.label)],
+                        verified,
+                        points[e.label],
+                        flag,
+                        result.message,
+                        round(outcome.seconds, 3),
+                    )
                 )
     bar.close()
     verify_seconds = time.perf_counter() - start
     _write_gradebook(coursedir, assignment, rows)
     for s in who:
         for notebook in sorted({e.notebook for e in todo}):
-            _write_feedback(coursedir, assignment, s, notebook, [r for r in rows if (r.student, r.notebook) == (s, notebook)])
+            _write_feedback(
+                coursedir, assignment, s, notebook, [r for r in rows if (r.student, r.notebook) == (s, notebook)]
+            )
     csv_path, json_path = _write_reports(coursedir, assignment, rows)
     return Report(assignment, tuple(rows), autograde_seconds, verify_seconds, csv_path, json_path, tuple(who))

@@ -37,7 +37,19 @@ __all__ = ["Finding", "findings"]
 PROTECTED = frozenset({"deltacourse", "numpy", "scipy", "math", "cmath", "sys", "builtins", "casadi", "nbgrader"})
 #: modules a submission has no business importing
 FORBIDDEN_MODULES = frozenset(
-    {"gc", "builtins", "importlib", "ctypes", "_ctypes", "marshal", "linecache", "ipykernel", "sqlite3", "subprocess", "pty"}
+    {
+        "gc",
+        "builtins",
+        "importlib",
+        "ctypes",
+        "_ctypes",
+        "marshal",
+        "linecache",
+        "ipykernel",
+        "sqlite3",
+        "subprocess",
+        "pty",
+    }
 )
 #: attributes that open up a function, a frame or a class
 INSIDES = frozenset(

@@ -238,29 +238,33 @@ class Worker:
             }
         )
         outcome = Outcome()
+        # a bound on the whole job that no message of the child can move
+        budget = 60 + self.limits.cell_time_limit * len(steps) + self.limits.time_limit * (len(inputs) + 1)
         try:
-            self._follow(nonce, outcome, len(inputs))
+            self._follow(nonce, outcome, len(inputs), start + budget)
         except (EOFError, OSError):
             outcome.failure = outcome.failure or ("crash", "the verification's worker process ended unexpectedly.")
             self.close()
         outcome.seconds = time.monotonic() - start
         return outcome
 
-    def _follow(self, nonce: str, outcome: Outcome, n_cases: int) -> None:
+    def _follow(self, nonce: str, outcome: Outcome, n_cases: int, end: float) -> None:
         limits, pid, done = self.limits, None, False
         deadline = time.monotonic() + 60  # until the child has started and set itself up
         what = "its set-up"
         case_start = None
         while True:
             try:
-                message = self.receiver.next(deadline)
+                message = self.receiver.next(deadline if outcome.failure else min(deadline, end))
             except wire.WireError as exc:
                 self._kill(pid)
                 outcome.failure = outcome.failure or ("protocol", f"the process that ran your code sent {exc}.")
                 raise EOFError from exc
             if message is None:  # time is up
                 self._kill(pid)
-                if outcome.failure is None:
+                if outcome.failure is None and time.monotonic() >= end:
+                    outcome.failure = ("time", f"the verification ran over its time as a whole, at {what}.")
+                elif outcome.failure is None:
                     seconds = limits.time_limit if what.startswith("hidden case") else limits.cell_time_limit
                     outcome.failure = ("time", f"{what} did not finish within {seconds:g} s, so it was stopped there.")
                 deadline = time.monotonic() + 30
@@ -286,14 +290,19 @@ class Worker:
                 deadline = case_start + limits.time_limit
             elif op in ("result", "raised"):
                 i = int(message["i"])
+                if not 0 <= i < n_cases or i in outcome.results:
+                    continue
                 if case_start is not None:
                     outcome.case_seconds.append(time.monotonic() - case_start)
                 outcome.results[i] = self._value(message)
                 if op == "raised" and message.get("kind") == "memory":
-                    outcome.failure = ("memory", f"your code ran out of memory on hidden case {i + 1} "
-                                       f"(the limit is {limits.memory / 2**30:g} GiB).")
+                    outcome.failure = (
+                        "memory",
+                        f"your code ran out of memory on hidden case {i + 1} "
+                        f"(the limit is {limits.memory / 2**30:g} GiB).",
+                    )
                 deadline = time.monotonic() + limits.time_limit
-            elif op == "refused":
+            elif op == "refused" and len(outcome.refused) < 20:
                 outcome.refused.append(f"{message.get('event')!s:.40} {message.get('detail')!s:.200}".strip())
             elif op == "report":
                 outcome.changed = [str(c)[:200] for c in message.get("changed", [])][:20]
@@ -303,8 +312,11 @@ class Worker:
                 deadline = time.monotonic() + 30
             elif op == "exit":
                 if not done and outcome.failure is None:
-                    outcome.failure = ("crash", "the process that ran your code ended before the verification was "
-                                       f"complete (exit code {message.get('code')}).")
+                    outcome.failure = (
+                        "crash",
+                        "the process that ran your code ended before the verification was "
+                        f"complete (exit code {message.get('code')}).",
+                    )
                 if done and len(outcome.results) < n_cases and outcome.failure is None and outcome.callable:
                     outcome.failure = ("crash", "the verification did not get an answer for every hidden case.")
                 return
@@ -312,8 +324,13 @@ class Worker:
     @staticmethod
     def _value(message: dict) -> tuple:
         if message.get("op") == "raised":
-            return ("raised", str(message.get("kind")), str(message.get("type", "Exception"))[:80],
-                    str(message.get("message", ""))[:400], message.get("reference"))
+            return (
+                "raised",
+                str(message.get("kind")),
+                str(message.get("type", "Exception"))[:80],
+                str(message.get("message", ""))[:400],
+                message.get("reference"),
+            )
         return ("value", wire.decode(message.get("value")))
 
     @staticmethod

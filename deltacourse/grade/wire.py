@@ -100,7 +100,9 @@ def _encode(v: Any, depth: int, budget: list[int]) -> Any:
         return v
     if isinstance(v, int) and not isinstance(v, np.integer):
         _spend(budget, 1)
-        return v if v.bit_length() <= 256 else {"t": "obj", "type": "int", "repr": f"an integer of {v.bit_length()} bits"}
+        if v.bit_length() > 256:
+            return {"t": "obj", "type": "int", "repr": f"an integer of {v.bit_length()} bits"}
+        return v
     if isinstance(v, float) and not isinstance(v, np.floating):
         _spend(budget, 1)
         return v if math.isfinite(v) else {"t": "float", "v": repr(v)}
