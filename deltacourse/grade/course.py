@@ -395,9 +395,19 @@ def grade(
                     kernel[(s, e.label)] = gb.find_grade(f"{e.label}-test", e.notebook, assignment, s).auto_score
                 except MissingEntry:
                     kernel[(s, e.label)] = None
-    for notebook in sorted({e.notebook for e in todo}):
+    notebooks = sorted({e.notebook for e in todo})
+    # the jobs go to the notebooks, each notebook's page run once per worker it gets
+    per_notebook = max(1, jobs // max(len(notebooks), 1))
+
+    def verify(nb: str) -> tuple[str, dict]:
+        mine = [e for e in todo if e.notebook == nb]
+        return nb, _verify_notebook(coursedir, assignment, nb, mine, who, limits, per_notebook, bar)
+
+    with concurrent.futures.ThreadPoolExecutor(max(1, jobs // per_notebook)) as pool:
+        outcomes_of = dict(pool.map(verify, notebooks))
+    for notebook in notebooks:
         mine = [e for e in todo if e.notebook == notebook]
-        outcomes = _verify_notebook(coursedir, assignment, notebook, mine, who, limits, jobs, bar)
+        outcomes = outcomes_of[notebook]
         for s in who:
             path = _folder(coursedir, "submitted", s, assignment) / f"{notebook}.ipynb"
             submission = json.loads(path.read_text()) if path.exists() else None
@@ -428,7 +438,7 @@ def grade(
     verify_seconds = time.perf_counter() - start
     _write_gradebook(coursedir, assignment, rows)
     for s in who:
-        for notebook in sorted({e.notebook for e in todo}):
+        for notebook in notebooks:
             _write_feedback(
                 coursedir, assignment, s, notebook, [r for r in rows if (r.student, r.notebook) == (s, notebook)]
             )
