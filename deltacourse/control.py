@@ -17,6 +17,8 @@ error). With the error ``e = theta - theta_ref`` and the gain matrices ``K_p``, 
   ``K_d = 2 zeta omega_n``).
 * PD with gravity compensation: ``tau = -K_p e - K_d edot + Ĝ(theta)``; it brings a still reference to
   rest without error (the energy ``T + e^T K_p e / 2`` decreases), but lags behind a moving one.
+* PD plus the planned torques: ``tau = τ̂_ref - K_p e - K_d edot`` with ``τ̂_ref`` the model's inverse dynamics
+  along the reference, the torques the plan was made with; with zero gains it is the plan run open loop.
 
 The motors saturate: the applied torque is the law clipped to ``[-tau_max, tau_max]``.
 
@@ -26,7 +28,8 @@ The steps:
   ``thetadot_ref(t)``, ``thetaddot_ref(t)``, exact between the nodes (constant ``sddot``, (5.29));
   :func:`still_reference` -- one pose held;
 * :func:`gains` -- ``K_p``, ``K_d`` from a natural frequency and a damping ratio;
-* :func:`computed_torque`, :func:`pd_gravity` -- the two laws; :func:`saturate` -- the motors' limit;
+* :func:`computed_torque`, :func:`pd_gravity`, :func:`pd_feedforward` -- the laws (:func:`law_function` by
+  name); :func:`saturate` -- the motors' limit;
 * :func:`track` -- the closed loop, integrated by the classical Runge-Kutta method (RK4) with fixed
   steps that end on the reference's nodes; it returns a :class:`Tracking`.
 
@@ -47,13 +50,13 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from .dynamics import _euler_lagrange_function, inverse_dynamics
+from .dynamics import _euler_lagrange_function
 from .path_dynamics import as_joint_path, torque_limits
 from .robot import DeltaRobot, UnreachableError
 from .trajectory import Trajectory
@@ -68,6 +71,8 @@ __all__ = [
     "commanded_acceleration",
     "computed_torque",
     "pd_gravity",
+    "pd_feedforward",
+    "law_function",
     "saturate",
     "saturation_share",
     "track",
@@ -75,7 +80,7 @@ __all__ = [
 ]
 
 #: the control laws of :func:`track`
-LAWS = ("computed-torque", "pd-gravity")
+LAWS = ("computed-torque", "pd-gravity", "pd-feedforward")
 
 
 # ====================================================================== the reference
@@ -236,16 +241,19 @@ def _values(a):
 def _model_torque(model: DeltaRobot, theta, dtheta, ddtheta):
     """The model's torques ``tau = M thetaddot + C thetadot + G`` (A.13).
 
-    Of numbers by :func:`~deltacourse.dynamics.inverse_dynamics` (virtual work); of CasADi symbols by the
-    Euler-Lagrange equations of the model's Lagrangian (A.14), the same torques as an expression.
+    Of numbers by the model's ``inverse_dynamics`` method (a DeltaRobot's is virtual work,
+    :func:`~deltacourse.dynamics.inverse_dynamics`; any model with that method will do, e.g. the multibody
+    model of :mod:`deltacourse.physics`); of CasADi symbols by the Euler-Lagrange equations of a DeltaRobot's
+    Lagrangian (A.14), the same torques as an expression.
     """
     if isinstance(theta, ca.SX):
         return _euler_lagrange_function(model)(theta, dtheta, ddtheta)
-    return inverse_dynamics(model, theta, dtheta, ddtheta)
+    return model.inverse_dynamics(theta, dtheta, ddtheta)
 
 
-def _gain_matrix(k, name: str) -> np.ndarray:
-    """A gain as a 3 x 3 matrix: a scalar, three diagonal entries or a matrix; symmetric positive definite."""
+def _gain_matrix(k, name: str, semidefinite: bool = False) -> np.ndarray:
+    """A gain as a 3 x 3 matrix: a scalar, three diagonal entries or a matrix; symmetric positive definite
+    (``semidefinite=True``: zero is allowed too)."""
     a = np.asarray(k, dtype=float)
     if a.ndim == 0:
         a = a * np.eye(3)
@@ -253,8 +261,10 @@ def _gain_matrix(k, name: str) -> np.ndarray:
         a = np.diag(a)
     if a.shape != (3, 3) or not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be a number, three numbers or a 3 x 3 matrix, got {k!r}")
-    if not np.allclose(a, a.T) or np.min(np.linalg.eigvalsh(0.5 * (a + a.T))) <= 0:
-        raise ValueError(f"{name} must be symmetric positive definite, got {k!r}")
+    lowest = np.min(np.linalg.eigvalsh(0.5 * (a + a.T)))
+    if not np.allclose(a, a.T) or lowest < 0 or (lowest == 0 and not semidefinite):
+        kind = "semidefinite" if semidefinite else "definite"
+        raise ValueError(f"{name} must be symmetric positive {kind}, got {k!r}")
     return a
 
 
@@ -340,6 +350,36 @@ def pd_gravity(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
     return -kp @ (theta - th_r) - kd @ (dtheta - dth_r) + gravity
 
 
+def pd_feedforward(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
+    """PD plus the planned torques ``tau = τ̂(theta_ref, thetadot_ref, thetaddot_ref) - K_p e - K_d edot``.
+
+    ``τ̂`` is the model's inverse dynamics along the reference: for a plan made with that model, exactly the
+    torques (5.6) it planned, between the nodes too; with zero gains the law runs the plan open loop.
+
+    >>> import numpy as np
+    >>> from deltacourse import DeltaRobot
+    >>> robot = DeltaRobot()
+    >>> th, dth, ddth = np.array([0.1, 0.3, 0.2]), np.array([1.0, -2.0, 0.5]), np.array([10.0, 0, -5])
+    >>> tau = pd_feedforward(robot, th, dth, (th, dth, ddth), 100 * np.eye(3), 2 * np.eye(3))
+    >>> bool(np.allclose(tau, robot.inverse_dynamics(th, dth, ddth)))
+    True
+    """
+    theta, dtheta, (th_r, dth_r, ddth_r) = _values(theta), _values(dtheta), (_values(a) for a in ref)
+    return _model_torque(model, th_r, dth_r, ddth_r) - kp @ (theta - th_r) - kd @ (dtheta - dth_r)
+
+
+def law_function(law: str) -> Callable:
+    """The law of that name in :data:`LAWS`: ``law(model, theta, dtheta, ref, kp, kd) -> tau``.
+
+    >>> law_function("pd-gravity").__name__
+    'pd_gravity'
+    """
+    laws = dict(zip(LAWS, (computed_torque, pd_gravity, pd_feedforward)))
+    if law not in laws:
+        raise ValueError(f"law must be one of {LAWS}, got {law!r}")
+    return laws[law]
+
+
 def saturate(tau, tau_max) -> np.ndarray:
     """The torque the motors can give: ``tau`` clipped to ``[-tau_max, tau_max]`` per joint.
 
@@ -392,11 +432,13 @@ class Tracking:
     tau_law : numpy.ndarray, shape (m, 3)
         What the law asked for before the motors clipped it.
     law : str
-        ``"computed-torque"`` or ``"pd-gravity"``.
+        One of :data:`LAWS`.
     converged : bool
         False if the plant left its assembly (the simulation stops there; see ``message``).
     message : str
         What happened, in words.
+    info : dict
+        What a plant tells beyond its joints (the physics engine: the plate's position, the closure error).
     """
 
     t: np.ndarray
@@ -410,6 +452,7 @@ class Tracking:
     law: str
     converged: bool = True
     message: str = ""
+    info: dict = field(default_factory=dict)
 
     @property
     def error(self) -> np.ndarray:
@@ -452,8 +495,8 @@ def _closed_loop(robot: DeltaRobot, model: DeltaRobot, law: str) -> ca.Function:
     """The closed loop's right-hand side as one CasADi Function ``(x, p) -> (thetaddot, tau_law)``.
 
     With ``x = (theta, thetadot, theta_ref, thetadot_ref, thetaddot_ref)`` and ``p = (vec K_p, vec K_d,
-    tau_max)``, ``tau_law`` is the law of ``model`` (:func:`computed_torque` or :func:`pd_gravity`, the
-    same code applied to symbols) and ``thetaddot`` the plant's forward dynamics under the clipped torque,
+    tau_max)``, ``tau_law`` is the law of ``model`` (:func:`law_function`, the same code applied
+    to symbols) and ``thetaddot`` the plant's forward dynamics under the clipped torque,
 
         thetaddot = M(theta)^{-1} (sat(tau_law) - h(theta, thetadot)),   h = C thetadot + G,
 
@@ -463,8 +506,7 @@ def _closed_loop(robot: DeltaRobot, model: DeltaRobot, law: str) -> ca.Function:
     """
     q, dq, qdd, th_r, dth_r, ddth_r, tmax = (ca.SX.sym(n, 3) for n in ("q", "dq", "qdd", "r", "dr", "ddr", "tm"))
     kp, kd = ca.SX.sym("kp", 3, 3), ca.SX.sym("kd", 3, 3)
-    rule = computed_torque if law == "computed-torque" else pd_gravity
-    tau_law = rule(model, q, dq, (th_r, dth_r, ddth_r), kp, kd)
+    tau_law = law_function(law)(model, q, dq, (th_r, dth_r, ddth_r), kp, kd)
     tau_plant = _model_torque(robot, q, dq, qdd)  # M(q) qdd + h(q, dq)
     mass, bias = ca.jacobian(tau_plant, qdd), ca.substitute(tau_plant, qdd, ca.DM.zeros(3))
     thetaddot = ca.solve(mass, saturate(tau_law, tmax) - bias)
@@ -540,10 +582,11 @@ def track(
         trajectory.path, trajectory)``).
     model : DeltaRobot, optional
         What the controller believes (default: the plant itself, a perfect model).
-    law : {"computed-torque", "pd-gravity"}
+    law : {"computed-torque", "pd-gravity", "pd-feedforward"}
     kp, kd : float, array_like (3,) or (3, 3)
         Gains in 1/s² and 1/s for computed torque (gains of the error's acceleration), in N m/rad and
-        N m s/rad for PD + gravity; a scalar means that value times the identity.
+        N m s/rad for the two PD laws (for PD plus the planned torques zero is allowed: open loop); a
+        scalar means that value times the identity.
     dt : float, optional
         Largest step in s (default 5e-4 s). The steps also end on the plan's nodes, so a plan of
         ``n`` intervals takes at least ``n`` steps. Between the nodes everything is smooth unless a
@@ -582,15 +625,15 @@ def track(
     >>> track(robot, still_reference(th, 0.2), law="pid")
     Traceback (most recent call last):
     ...
-    ValueError: law must be one of ('computed-torque', 'pd-gravity'), got 'pid'
+    ValueError: law must be one of ('computed-torque', 'pd-gravity', 'pd-feedforward'), got 'pid'
     """
-    if law not in LAWS:
-        raise ValueError(f"law must be one of {LAWS}, got {law!r}")
+    law_function(law)  # a known law, or ValueError
     reference = _as_reference(robot, reference)
     model = robot if model is None else model
     if not isinstance(model, DeltaRobot):
         raise TypeError(f"model must be a DeltaRobot, got {type(model).__name__}")
-    kp_m, kd_m = _gain_matrix(kp, "kp"), _gain_matrix(kd, "kd")
+    zero_ok = law == "pd-feedforward"  # zero gains: the plan open loop
+    kp_m, kd_m = _gain_matrix(kp, "kp", zero_ok), _gain_matrix(kd, "kd", zero_ok)
     dt = 5e-4 if dt is None else dt
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")

@@ -13,6 +13,13 @@ torque limits, built once from the robot and the path; the phase-plane method, b
 programs, DMOC along the path, SPPTO's certificate and the exercises' reference answers all read
 them from here. Each equation is one function below; the class only binds them to one grid.
 
+By default ``mu, nu, gamma`` come from Codourey's model of the robot in closed form
+(:func:`path_coefficients`). Any other model of the robot's dynamics, an object with a method
+``inverse_dynamics(theta, dtheta, ddtheta)`` (a :class:`~deltacourse.robot.DeltaRobot` with other masses, the
+multibody model of :mod:`deltacourse.physics`), gives them through ``dynamics=``
+(:func:`coefficients_from_inverse_dynamics`), and every timing method built on :class:`PathDynamics` then
+plans with that model.
+
 In the code ``m, c, g`` stand for ``mu, nu, gamma`` and ``x`` for ``sdot²``.
 
 Examples
@@ -49,6 +56,7 @@ __all__ = [
     "as_joint_path",
     "torque_limits",
     "path_coefficients",
+    "coefficients_from_inverse_dynamics",
     "torques",
     "acceleration_bounds",
     "bound_lines",
@@ -98,6 +106,31 @@ def path_coefficients(robot: DeltaRobot, q, dq, ddq) -> tuple[np.ndarray, np.nda
     m = np.einsum("nij,nj->ni", mm, dq)
     c = np.einsum("nij,nj->ni", mm, ddq) + np.einsum("nij,nj->ni", cc, dq)
     return m, c, gravity_vector(robot, q)
+
+
+def coefficients_from_inverse_dynamics(dynamics, q, dq, ddq) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(mu, nu, gamma)`` of (5.6) from any model's inverse dynamics ``tau = ID(theta, thetadot, thetaddot)``.
+
+    ``ID`` is affine in ``thetaddot`` and quadratic in ``thetadot``, so along the path
+    ``ID(f, f' sdot, f'' sdot² + f' sddot) = mu sddot + nu sdot² + gamma`` with
+
+        gamma = ID(f, 0, 0),    mu = ID(f, 0, f') - gamma,    nu = ID(f, f', f'') - gamma
+
+    (the construction of toppra's joint-torque constraint). ``dynamics`` is any object with a method
+    ``inverse_dynamics(theta, dtheta, ddtheta)`` for batches of shape (n, 3).
+
+    >>> robot = DeltaRobot()
+    >>> q, dq, ddq = np.array([[0.1, 0.3, 0.2]]), np.array([[1.0, -0.5, 0.2]]), np.array([[3.0, 1.0, -2.0]])
+    >>> exact = path_coefficients(robot, q, dq, ddq)
+    >>> generic = coefficients_from_inverse_dynamics(robot, q, dq, ddq)
+    >>> all(bool(np.allclose(a, b, rtol=1e-12, atol=1e-12)) for a, b in zip(exact, generic))
+    True
+    """
+    zero = np.zeros_like(q)
+    g = dynamics.inverse_dynamics(q, zero, zero)
+    m = dynamics.inverse_dynamics(q, zero, dq) - g
+    c = dynamics.inverse_dynamics(q, dq, ddq) - g
+    return m, c, g
 
 
 def torques(m, c, g, sdot, sddot) -> np.ndarray:
@@ -262,6 +295,9 @@ class PathDynamics:
         The torque limits.
     path : JointPath or None
         The joint path (None when built from its values alone).
+    dynamics : object or None
+        The model ``mu, nu, gamma`` were computed from, if not Codourey's model of the robot (see the
+        module's description).
     """
 
     s: np.ndarray
@@ -274,32 +310,43 @@ class PathDynamics:
     tau_min: np.ndarray
     tau_max: np.ndarray
     path: JointPath | None = None
+    dynamics: object | None = None
 
     @classmethod
-    def on(cls, robot: DeltaRobot, path, s, tau_max=None, hold: bool = True) -> PathDynamics:
+    def on(cls, robot: DeltaRobot, path, s, tau_max=None, hold: bool = True, dynamics=None) -> PathDynamics:
         """The dynamics at the nodes ``s`` of ``path`` (a CartesianPath or a JointPath).
 
         ``hold=True`` (default) raises ValueError if holding the robot still somewhere on the path
-        already needs more torque than allowed (then no motion is admissible).
+        already needs more torque than allowed (then no motion is admissible). ``dynamics``: a model with
+        an ``inverse_dynamics`` method to take ``mu, nu, gamma`` from instead of Codourey's model of
+        ``robot`` (:func:`coefficients_from_inverse_dynamics`); the robot still maps the path to the joints.
         """
         s = np.atleast_1d(np.asarray(s, dtype=float))
         tmin, tmax = torque_limits(robot, tau_max)
         jp = as_joint_path(robot, path)
-        return cls.from_values(robot, s, *jp.derivatives(s), (tmin, tmax), hold, path=jp)
+        return cls.from_values(robot, s, *jp.derivatives(s), (tmin, tmax), hold, path=jp, dynamics=dynamics)
 
     @classmethod
-    def from_values(cls, robot: DeltaRobot, s, q, dq, ddq, limits, hold: bool = True, path=None) -> PathDynamics:
+    def from_values(
+        cls, robot: DeltaRobot, s, q, dq, ddq, limits, hold: bool = True, path=None, dynamics=None
+    ) -> PathDynamics:
         """The dynamics from the joint path's values ``f, f', f''`` at the nodes and ``limits = (tau_min, tau_max)``."""
-        pd = cls(s, q, dq, ddq, *path_coefficients(robot, q, dq, ddq), *limits, path=path)
+        if dynamics is None:
+            coefficients = path_coefficients(robot, q, dq, ddq)
+        elif callable(getattr(dynamics, "inverse_dynamics", None)):
+            coefficients = coefficients_from_inverse_dynamics(dynamics, q, dq, ddq)
+        else:
+            raise TypeError(f"dynamics must have a method inverse_dynamics, got {type(dynamics).__name__}")
+        pd = cls(s, q, dq, ddq, *coefficients, *limits, path=path, dynamics=dynamics)
         if hold:
             pd.check_holding()
         return pd
 
     @classmethod
-    def on_grid(cls, robot: DeltaRobot, path, n: int, tau_max=None, hold: bool = True) -> PathDynamics:
+    def on_grid(cls, robot: DeltaRobot, path, n: int, tau_max=None, hold: bool = True, dynamics=None) -> PathDynamics:
         """The dynamics at ``n + 1`` equally spaced nodes from 0 to the path's length."""
         jp = as_joint_path(robot, path)
-        return cls.on(robot, jp, np.linspace(0.0, jp.length, n + 1), tau_max, hold)
+        return cls.on(robot, jp, np.linspace(0.0, jp.length, n + 1), tau_max, hold, dynamics)
 
     def check_holding(self) -> None:
         """Raise ValueError if gravity alone needs a torque outside the limits at some node."""

@@ -112,7 +112,7 @@ def _program(pd: PathDynamics):
     return nlp, z0, (lbz, ubz, np.concatenate(lbg), np.concatenate(ubg)), (b_ref, a_ref, t_ref)
 
 
-def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajectory:
+def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None, dynamics=None) -> Trajectory:
     """Time-optimal timing along a path as a convex program (Verscheure et al. 2009), solved by IPOPT.
 
     The same discrete model as :func:`~deltacourse.trajectory.phase_plane`: ``n + 1`` equally spaced
@@ -130,6 +130,10 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
         Number of intervals (at least 2).
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
+    dynamics : object, optional
+        A model of the robot's dynamics with an ``inverse_dynamics`` method to plan with instead of
+        Codourey's (e.g. ``deltacourse.physics.MultibodyModel(robot, "rods")``); see
+        :class:`~deltacourse.path_dynamics.PathDynamics`.
 
     Returns
     -------
@@ -164,7 +168,7 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
             "convex_topp needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
             "constant, so a motion that starts and ends at rest never moves (its time is infinite)"
         )
-    pd = PathDynamics.on_grid(robot, path, n, tau_max)
+    pd = PathDynamics.on_grid(robot, path, n, tau_max, dynamics=dynamics)
     xmax = pd.vlc_squared
     if np.min(xmax[1:-1]) <= 0.0:
         k = int(np.argmin(xmax[1:-1])) + 1

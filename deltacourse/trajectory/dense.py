@@ -11,7 +11,9 @@ from .result import Trajectory, check_count
 __all__ = ["evaluate_dense"]
 
 
-def evaluate_dense(robot: DeltaRobot, path, traj: Trajectory, per_interval: int = 20, tau_max=None) -> dict:
+def evaluate_dense(
+    robot: DeltaRobot, path, traj: Trajectory, per_interval: int = 20, tau_max=None, dynamics=None
+) -> dict:
     """Re-evaluate a trajectory's torques between its nodes, with constant ``sddot`` per interval.
 
     Every method of this module decides at the nodes only. Between two nodes the pseudo-acceleration is
@@ -30,6 +32,9 @@ def evaluate_dense(robot: DeltaRobot, path, traj: Trajectory, per_interval: int 
         Sub-intervals per interval.
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
+    dynamics : object, optional
+        The model of the robot's dynamics to evaluate the torques with (default: Codourey's), as in
+        :class:`~deltacourse.path_dynamics.PathDynamics`.
 
     Returns
     -------
@@ -67,7 +72,7 @@ def evaluate_dense(robot: DeltaRobot, path, traj: Trajectory, per_interval: int 
     # each interval is also evaluated at its own end, with its own acceleration
     s_e = s[1:]
     x_e = x[1:]
-    m, c, g = PathDynamics.on(robot, jp, np.concatenate([s_d, s_e]), tmax, hold=False).coefficients
+    m, c, g = PathDynamics.on(robot, jp, np.concatenate([s_d, s_e]), tmax, hold=False, dynamics=dynamics).coefficients
     nd = len(s_d)
     tau_d = m[:nd] * sdd_d[:, None] + c[:nd] * np.maximum(x_d, 0.0)[:, None] + g[:nd]
     tau_e = m[nd:] * sdd[:, None] + c[nd:] * x_e[:, None] + g[nd:]

@@ -125,7 +125,7 @@ def _switching_curve(lo, hi, xcap, h):
     return np.array(x), np.array(u), np.array(decel), np.array(K), worst
 
 
-def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajectory:
+def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None, dynamics=None) -> Trajectory:
     """Time-optimal timing by the phase-plane method (Bobrow; Shin and McKay; thesis §5.1).
 
     In the phase plane ``(s, sdot)`` the fastest motion accelerates as hard as the torques allow,
@@ -155,6 +155,10 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
         Number of intervals.
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
+    dynamics : object, optional
+        A model of the robot's dynamics with an ``inverse_dynamics`` method to plan with instead of
+        Codourey's (e.g. ``deltacourse.physics.MultibodyModel(robot, "rods")``); see
+        :class:`~deltacourse.path_dynamics.PathDynamics`.
 
     Returns
     -------
@@ -191,7 +195,7 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
             "phase_plane needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
             "constant, so a motion that starts and ends at rest never moves (its time is infinite)"
         )
-    pd = PathDynamics.on_grid(robot, path, n, tau_max)
+    pd = PathDynamics.on_grid(robot, path, n, tau_max, dynamics=dynamics)
     s, xmax = pd.s, pd.vlc_squared
     if np.min(xmax[1:-1]) <= 0.0:
         k = int(np.argmin(xmax[1:-1])) + 1

@@ -1,0 +1,299 @@
+"""The exact equations of the closed chain, from MuJoCo's mass matrix, bias forces and closure Jacobian.
+
+MuJoCo describes the robot by the twelve joint values ``q`` of its open tree (:mod:`.model`) with
+
+    M(q) qddot + c(q, qdot) = S^T tau + Phi_q^T lambda,          Phi(q) = 0                  (tree + closure)
+
+where ``M`` is the tree's mass matrix (``mj_fullM``, with the motors' armature), ``c`` its bias forces,
+Coriolis, centrifugal and gravity (``qfrc_bias``), ``S`` picks the motor hinges, ``Phi(q)`` stacks the nine
+closure equations (rod end minus plate joint, per leg) and ``lambda`` the forces in the joints the connects
+stand for. The constraint's Jacobian is that of the two points, ``Phi_q = J_p(rod end) - J_p(plate joint)``
+(``mj_jac``; MuJoCo assembles the same rows as ``efc_J``).
+
+A rigid closed chain keeps ``Phi_q qdot = 0``. With ``q = (theta, y)`` split into the motors and the nine
+other joints, every admissible velocity is ``qdot = G thetadot`` with ``G = [1; -Phi_y^{-1} Phi_theta]``,
+and differentiating once more, ``qddot = G thetaddot + g0`` with ``g0 = [0; -Phi_y^{-1} Phidot_q qdot]``
+(``mj_jacDot``). Since ``G^T S^T = 1`` and ``G^T Phi_q^T = 0``, multiplying the equations by ``G^T`` removes
+the unknown ``lambda`` and leaves three equations for the three motors (Kane's, or Maggi's, form):
+
+    tau = M_r thetaddot + h_r,      M_r = G^T M G,      h_r = G^T (M g0 + c)                   (reduced)
+
+Nothing of MuJoCo's soft constraint solver enters: the constraint is rigid here. :func:`reduced_dynamics`
+evaluates ``M_r`` and ``h_r``, :func:`inverse_dynamics` and :func:`forward_dynamics` use them, and
+:class:`MultibodyModel` binds them to one robot, so that the package's planners and controllers can use the
+multibody model wherever they take a model with an ``inverse_dynamics`` method.
+:func:`engine_forward_dynamics` asks MuJoCo's own solver instead, to show what its soft constraints do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..kinematics import _as_batch
+from ..path_dynamics import PathDynamics
+from ..robot import DeltaRobot
+from .model import Compiled, EngineSettings, _check_forearms, assemble, compiled
+
+__all__ = [
+    "closure_jacobian",
+    "closure_residual",
+    "reduced_dynamics",
+    "inverse_dynamics",
+    "forward_dynamics",
+    "engine_forward_dynamics",
+    "MultibodyModel",
+    "path_dynamics",
+]
+
+
+def _states(theta, dtheta, third=None, third_name: str = "ddtheta"):
+    th, single = _as_batch(theta, "theta")
+    dth, _ = _as_batch(dtheta, "dtheta")
+    if dth.shape != th.shape:
+        raise ValueError(f"theta and dtheta must have the same shape, got {th.shape} and {dth.shape}")
+    if third is None:
+        return th, dth, None, single
+    x, _ = _as_batch(third, third_name)
+    if x.shape != th.shape:
+        raise ValueError(f"{third_name} must have the shape of theta {th.shape}, got {x.shape}")
+    return th, dth, x, single
+
+
+def closure_residual(c: Compiled) -> np.ndarray:
+    """The closure equations ``Phi(q)``, rod end minus plate joint, at the data's positions, shape (3, 3) in m.
+
+    Needs the sites' positions (``mj_kinematics`` or any later stage of MuJoCo's pipeline).
+    """
+    return c.data.site_xpos[c.rod_end] - c.data.site_xpos[c.plate_joint]
+
+
+def closure_jacobian(c: Compiled, derivative: bool = False) -> np.ndarray:
+    """``Phi_q`` (9 x 12), or with ``derivative=True`` its time derivative ``Phidot_q``, at the data's state.
+
+    Row block ``i`` is ``J_p(rod end i) - J_p(plate joint i)``, the Jacobians of the two coincident points on
+    their two bodies (``mj_jac``; ``mj_jacDot`` for the derivative, which needs the velocities' stage,
+    ``mj_comVel``).
+    """
+    m, d = c.model, c.data
+    jac = mujoco.mj_jacDot if derivative else mujoco.mj_jac
+    out, a, b = np.zeros((9, m.nv)), np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    for i in range(3):
+        point = d.site_xpos[c.rod_end[i]].copy()
+        jac(m, d, a, None, point, int(c.forearm[i]))
+        jac(m, d, b, None, point, c.plate)
+        out[3 * i : 3 * i + 3] = a - b
+    return out
+
+
+def _reduce(c: Compiled, qpos: np.ndarray, dtheta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(M_r, h_r)`` of the closed chain at one assembled pose ``qpos`` and motor velocities ``dtheta``."""
+    m, d = c.model, c.data
+    d.qpos[:] = qpos
+    d.qvel[:] = 0.0
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    mujoco.mj_crb(m, d)  # the mass matrix qM, with the armature
+    phi = closure_jacobian(c)
+    phi_y = phi[:, c.passive]
+    g = np.zeros((m.nv, 3))
+    g[c.motor] = np.eye(3)
+    g[c.passive] = -np.linalg.solve(phi_y, phi[:, c.motor])
+    d.qvel[:] = g @ dtheta
+    mujoco.mj_comVel(m, d)
+    g0 = np.zeros(m.nv)
+    g0[c.passive] = -np.linalg.solve(phi_y, closure_jacobian(c, derivative=True) @ d.qvel)
+    mass = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, mass)
+    bias = np.zeros(m.nv)
+    mujoco.mj_rne(m, d, 0, bias)  # c(q, qdot): Coriolis, centrifugal, gravity (qfrc_bias)
+    return g.T @ mass @ g, g.T @ (mass @ g0 + bias)
+
+
+def reduced_dynamics(robot: DeltaRobot, theta, dtheta, forearms: str = "lumped") -> tuple[np.ndarray, np.ndarray]:
+    """The closed chain's ``M_r(theta)`` and ``h_r(theta, thetadot)``, with ``tau = M_r thetaddot + h_r``.
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    theta, dtheta : array_like, shape (3,) or (n, 3)
+    forearms : {"lumped", "rods"}
+
+    Returns
+    -------
+    (M_r, h_r) : shapes (3, 3) and (3,), or (n, 3, 3) and (n, 3)
+
+    Examples
+    --------
+    The lumped model's mass matrix is the course's ``I_b 1 + m_nt J^T J`` (A.13):
+
+    >>> from deltacourse import DeltaRobot, dynamics
+    >>> robot, th = DeltaRobot(), np.array([0.1, 0.4, 0.2])
+    >>> M_r, h_r = reduced_dynamics(robot, th, np.zeros(3))
+    >>> bool(np.allclose(M_r, dynamics.mass_matrix(robot, th), rtol=1e-12, atol=1e-15))
+    True
+    """
+    th, dth, _, single = _states(theta, dtheta)
+    c = compiled(robot, _check_forearms(forearms))
+    q = assemble(robot, th)
+    out = [_reduce(c, qk, vk) for qk, vk in zip(q, dth)]
+    mass, h = np.array([o[0] for o in out]), np.array([o[1] for o in out])
+    return (mass[0], h[0]) if single else (mass, h)
+
+
+def inverse_dynamics(robot: DeltaRobot, theta, dtheta, ddtheta, forearms: str = "lumped") -> np.ndarray:
+    """Motor torques of the closed chain in MuJoCo, ``tau = M_r thetaddot + h_r`` (the module's reduced form).
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    theta, dtheta, ddtheta : array_like, shape (3,) or (n, 3)
+        Joint angles, velocities and accelerations.
+    forearms : {"lumped", "rods"}
+        Codourey's lumped forearm masses, or the rods with their inertia.
+
+    Returns
+    -------
+    numpy.ndarray, same shape: torques in N m.
+
+    Examples
+    --------
+    >>> from deltacourse import DeltaRobot
+    >>> robot = DeltaRobot()
+    >>> th, dth, ddth = np.array([0.1, 0.3, 0.2]), np.array([1.0, -2.0, 0.5]), np.array([10.0, 0, -5])
+    >>> lumped = inverse_dynamics(robot, th, dth, ddth, forearms="lumped")
+    >>> bool(np.max(np.abs(lumped - robot.inverse_dynamics(th, dth, ddth))) < 1e-12)
+    True
+    """
+    th, dth, ddth, single = _states(theta, dtheta, ddtheta)
+    mass, h = reduced_dynamics(robot, th, dth, forearms)
+    tau = np.einsum("nij,nj->ni", mass, ddth) + h
+    return tau[0] if single else tau
+
+
+def forward_dynamics(robot: DeltaRobot, theta, dtheta, tau, forearms: str = "lumped") -> np.ndarray:
+    """Joint accelerations of the rigid closed chain, ``thetaddot = M_r^{-1} (tau - h_r)``.
+
+    Examples
+    --------
+    >>> from deltacourse import DeltaRobot
+    >>> robot = DeltaRobot()
+    >>> th, dth = np.array([0.1, 0.3, 0.2]), np.array([1.0, -2.0, 0.5])
+    >>> ddth = forward_dynamics(robot, th, dth, [5.0, -3.0, 1.0], forearms="rods")
+    >>> bool(np.allclose(inverse_dynamics(robot, th, dth, ddth, forearms="rods"), [5.0, -3.0, 1.0]))
+    True
+    """
+    th, dth, tq, single = _states(theta, dtheta, tau, "tau")
+    mass, h = reduced_dynamics(robot, th, dth, forearms)
+    out = np.linalg.solve(mass, (tq - h)[..., None])[..., 0]
+    return out[0] if single else out
+
+
+def engine_forward_dynamics(
+    robot: DeltaRobot, theta, dtheta, tau, forearms: str = "lumped", settings: EngineSettings | None = None
+) -> np.ndarray:
+    """Joint accelerations as MuJoCo's own forward dynamics (``mj_forward``) computes them, soft constraints and all.
+
+    The robot is assembled and moving consistently with its closed chain (``qdot = G thetadot``); MuJoCo's
+    solver then finds the constraint forces of its soft model, whose accelerations differ from the rigid
+    chain's (:func:`forward_dynamics`) by about ``1 - impedance`` of them (:class:`EngineSettings`).
+
+    Examples
+    --------
+    >>> from deltacourse import DeltaRobot
+    >>> robot = DeltaRobot()
+    >>> th, dth, tq = np.array([0.1, 0.3, 0.2]), np.array([1.0, -2.0, 0.5]), np.array([5.0, -3.0, 1.0])
+    >>> exact = forward_dynamics(robot, th, dth, tq)
+    >>> soft = engine_forward_dynamics(robot, th, dth, tq)
+    >>> bool(np.max(np.abs(soft - exact)) < 1e-2 * np.max(np.abs(exact)))
+    True
+    """
+    th, dth, tq, single = _states(theta, dtheta, tau, "tau")
+    c = compiled(robot, _check_forearms(forearms), settings)
+    q = assemble(robot, th)
+    out = np.empty_like(th)
+    for k in range(len(th)):
+        m, d = c.model, c.data
+        d.qpos[:] = q[k]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        phi = closure_jacobian(c)
+        v = np.zeros(m.nv)
+        v[c.motor] = dth[k]
+        v[c.passive] = -np.linalg.solve(phi[:, c.passive], phi[:, c.motor] @ dth[k])
+        d.qvel[:] = v
+        d.ctrl[:] = tq[k]
+        mujoco.mj_forward(m, d)
+        out[k] = d.qacc[c.motor]
+    return out[0] if single else out
+
+
+@dataclass(frozen=True)
+class MultibodyModel:
+    """The robot's MuJoCo model as a dynamics model: what a planner or a controller can use instead of Codourey's.
+
+    It has the methods of the course's models that the package calls, ``inverse_dynamics(theta, dtheta,
+    ddtheta)`` and ``forward_dynamics(theta, dtheta, tau)``, so it plans
+    (``PathDynamics.on(..., dynamics=model)``, ``phase_plane(..., dynamics=model)``) and controls
+    (``Controller(..., model=model)``) like a :class:`~deltacourse.robot.DeltaRobot`.
+
+    Attributes
+    ----------
+    robot : DeltaRobot
+        Geometry, masses and limits.
+    forearms : {"lumped", "rods"}
+
+    Examples
+    --------
+    >>> from deltacourse import DeltaRobot
+    >>> full = MultibodyModel(DeltaRobot(), "rods")
+    >>> full.inverse_dynamics(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3))).shape
+    (2, 3)
+    """
+
+    robot: DeltaRobot
+    forearms: str = "rods"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.robot, DeltaRobot):
+            raise TypeError(f"robot must be a DeltaRobot, got {type(self.robot).__name__}")
+        _check_forearms(self.forearms)
+
+    @property
+    def tau_max(self) -> float:
+        """The robot's torque limit in N m."""
+        return self.robot.tau_max
+
+    def inverse_dynamics(self, theta, dtheta, ddtheta) -> np.ndarray:
+        """Torques (N m), see :func:`inverse_dynamics`."""
+        return inverse_dynamics(self.robot, theta, dtheta, ddtheta, self.forearms)
+
+    def forward_dynamics(self, theta, dtheta, tau) -> np.ndarray:
+        """Accelerations (rad/s²) of the rigid chain, see :func:`forward_dynamics`."""
+        return forward_dynamics(self.robot, theta, dtheta, tau, self.forearms)
+
+    def fk(self, theta) -> np.ndarray:
+        """The plate position (the robot's forward kinematics: MuJoCo's model has the same geometry)."""
+        return self.robot.fk(theta)
+
+
+def path_dynamics(robot: DeltaRobot, path, s, forearms: str = "rods", tau_max=None, hold: bool = True) -> PathDynamics:
+    """The path dynamics ``mu, nu, gamma`` (5.6) of the MuJoCo model at the nodes ``s`` of a path.
+
+    :meth:`PathDynamics.on` with ``dynamics=MultibodyModel(robot, forearms)``: every timing method that reads
+    a :class:`~deltacourse.path_dynamics.PathDynamics` then plans with the multibody model.
+
+    Examples
+    --------
+    >>> from deltacourse import DeltaRobot
+    >>> from deltacourse.paths import CartesianPath
+    >>> robot = DeltaRobot()
+    >>> path = CartesianPath.from_waypoints([[-0.05, 0, -0.40], [0.05, 0.02, -0.38]])
+    >>> s = np.linspace(0.0, path.length, 5)
+    >>> lumped = path_dynamics(robot, path, s, forearms="lumped")
+    >>> bool(np.allclose(lumped.mu, PathDynamics.on(robot, path, s).mu, rtol=1e-10, atol=1e-12))
+    True
+    """
+    return PathDynamics.on(robot, path, s, tau_max, hold, dynamics=MultibodyModel(robot, forearms))
