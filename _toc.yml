@@ -20,6 +20,7 @@ parts:
         sections:
           - file: notebooks/03_1_virtual_work_and_lagrangian
           - file: notebooks/03_2_using_the_model
+          - file: notebooks/03_3_physics_engine
   - caption: Planning and optimization
     chapters:
       - file: notebooks/04_path_planning
@@ -50,6 +51,7 @@ parts:
         sections:
           - file: notebooks/07_1_tracking
           - file: notebooks/07_2_margins
+          - file: notebooks/07_3_planning_with_the_full_model
   - caption: Looking back
     chapters:
       - file: notebooks/08_summary
