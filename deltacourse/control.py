@@ -369,11 +369,7 @@ def pd_feedforward(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
 
 
 def law_function(law: str) -> Callable:
-    """The law of that name in :data:`LAWS`: ``law(model, theta, dtheta, ref, kp, kd) -> tau``.
-
-    >>> law_function("pd-gravity").__name__
-    'pd_gravity'
-    """
+    """The law of that name in :data:`LAWS`: ``law(model, theta, dtheta, ref, kp, kd) -> tau`` (ValueError if none)."""
     laws = dict(zip(LAWS, (computed_torque, pd_gravity, pd_feedforward)))
     if law not in laws:
         raise ValueError(f"law must be one of {LAWS}, got {law!r}")
@@ -681,6 +677,11 @@ def track(
             break
     if not converged and last < 2:
         raise ValueError(f"the initial state cannot be simulated: {message}")
+    return _tracking(t, theta, dtheta, r, tau_law, tmax, law, converged, message, last)
+
+
+def _tracking(t, theta, dtheta, r, tau_law, tmax, law, converged, message, last, info=None) -> Tracking:
+    """The Tracking of the first ``last`` samples; ``r`` holds the reference (theta, dtheta, ...) row by row."""
     return Tracking(
         t=t[:last],
         theta=theta[:last],
@@ -693,4 +694,5 @@ def track(
         law=law,
         converged=converged,
         message=message,
+        info={} if info is None else info,
     )

@@ -40,6 +40,7 @@ True
 
 from .closed_chain import (
     MultibodyModel,
+    admissible_velocities,
     closure_jacobian,
     closure_residual,
     engine_forward_dynamics,
@@ -60,6 +61,7 @@ __all__ = [
     "assemble",
     "forearm_inertia",
     "closure_jacobian",
+    "admissible_velocities",
     "closure_residual",
     "reduced_dynamics",
     "inverse_dynamics",

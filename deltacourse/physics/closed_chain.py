@@ -39,6 +39,7 @@ from .model import Compiled, EngineSettings, _check_forearms, assemble, compiled
 
 __all__ = [
     "closure_jacobian",
+    "admissible_velocities",
     "closure_residual",
     "reduced_dynamics",
     "inverse_dynamics",
@@ -88,6 +89,18 @@ def closure_jacobian(c: Compiled, derivative: bool = False) -> np.ndarray:
     return out
 
 
+def admissible_velocities(c: Compiled, phi: np.ndarray | None = None) -> np.ndarray:
+    """``G = [1; -Phi_y^{-1} Phi_theta]`` (12 x 3): the joint velocities ``qdot = G thetadot`` of the closed chain.
+
+    At the data's positions (after ``mj_kinematics`` and ``mj_comPos``); ``phi`` is ``Phi_q`` if already known.
+    """
+    phi = closure_jacobian(c) if phi is None else phi
+    g = np.zeros((c.model.nv, 3))
+    g[c.motor] = np.eye(3)
+    g[c.passive] = -np.linalg.solve(phi[:, c.passive], phi[:, c.motor])
+    return g
+
+
 def _reduce(c: Compiled, qpos: np.ndarray, dtheta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(M_r, h_r)`` of the closed chain at one assembled pose ``qpos`` and motor velocities ``dtheta``."""
     m, d = c.model, c.data
@@ -98,9 +111,7 @@ def _reduce(c: Compiled, qpos: np.ndarray, dtheta: np.ndarray) -> tuple[np.ndarr
     mujoco.mj_crb(m, d)  # the mass matrix qM, with the armature
     phi = closure_jacobian(c)
     phi_y = phi[:, c.passive]
-    g = np.zeros((m.nv, 3))
-    g[c.motor] = np.eye(3)
-    g[c.passive] = -np.linalg.solve(phi_y, phi[:, c.motor])
+    g = admissible_velocities(c, phi)
     d.qvel[:] = g @ dtheta
     mujoco.mj_comVel(m, d)
     g0 = np.zeros(m.nv)
@@ -219,11 +230,7 @@ def engine_forward_dynamics(
         d.qpos[:] = q[k]
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
-        phi = closure_jacobian(c)
-        v = np.zeros(m.nv)
-        v[c.motor] = dth[k]
-        v[c.passive] = -np.linalg.solve(phi[:, c.passive], phi[:, c.motor] @ dth[k])
-        d.qvel[:] = v
+        d.qvel[:] = admissible_velocities(c) @ dth[k]
         d.ctrl[:] = tq[k]
         mujoco.mj_forward(m, d)
         out[k] = d.qacc[c.motor]

@@ -30,6 +30,7 @@ from ..control import (
     _Evaluator,
     _gain_matrix,
     _step_times,
+    _tracking,
     law_function,
     saturate,
 )
@@ -38,7 +39,7 @@ from ..paths import CartesianPath
 from ..robot import DeltaRobot
 from ..trajectory import Trajectory
 from ..viz import animate
-from .closed_chain import MultibodyModel, closure_jacobian, closure_residual
+from .closed_chain import MultibodyModel, admissible_velocities, closure_residual
 from .model import Compiled, EngineSettings, _check_forearms, assemble, compiled
 
 __all__ = ["Controller", "simulate", "replay"]
@@ -95,15 +96,10 @@ def _law(model: DeltaRobot, law: str) -> ca.Function:
 
 def _set_state(c: Compiled, qpos: np.ndarray, dtheta: np.ndarray) -> None:
     """Put the data at the assembled pose ``qpos``, moving with the closed chain (``qdot = G thetadot``)."""
-    m, d = c.model, c.data
-    d.qpos[:] = qpos
-    mujoco.mj_kinematics(m, d)
-    mujoco.mj_comPos(m, d)
-    phi = closure_jacobian(c)
-    v = np.zeros(m.nv)
-    v[c.motor] = dtheta
-    v[c.passive] = -np.linalg.solve(phi[:, c.passive], phi[:, c.motor] @ dtheta)
-    d.qvel[:] = v
+    c.data.qpos[:] = qpos
+    mujoco.mj_kinematics(c.model, c.data)
+    mujoco.mj_comPos(c.model, c.data)
+    c.data.qvel[:] = admissible_velocities(c) @ dtheta
 
 
 def _plant(robot: DeltaRobot, forearms: str, settings: EngineSettings) -> Compiled:
@@ -272,20 +268,7 @@ def simulate(
         "closure": closure[:last],
         "settings": settings,
     }
-    return Tracking(
-        t=t[:last],
-        theta=theta[:last],
-        dtheta=dtheta[:last],
-        theta_ref=r[:last, :3],
-        dtheta_ref=r[:last, 3:6],
-        tau=saturate(tau_law[:last], tmax),
-        tau_law=tau_law[:last],
-        tau_max=tmax,
-        law=controller.law,
-        converged=converged,
-        message=message,
-        info=info,
-    )
+    return _tracking(t, theta, dtheta, r, tau_law, tmax, controller.law, converged, message, last, info)
 
 
 def replay(robot: DeltaRobot, run: Tracking, path=None, slowdown: float = 8.0, **kwargs):
