@@ -10,6 +10,7 @@ that the student edition puts in its place.
 from __future__ import annotations
 
 import contextlib
+import copy
 import inspect
 import io
 import re
@@ -1218,3 +1219,77 @@ def test_chapter_6_wrong_answers_get_their_hints():
     assert "expected True" in touching and "got False" in touching
     node_only = ex.check_unknown_count(WRONG[ex.check_unknown_count][0][1]).message
     assert "n = 10, n_obstacles = 1" in node_only and "(87, 33, 60)" in node_only and "(85, 33, 45)" in node_only
+
+
+# ====================================================================== answers judged strictly, cases kept apart
+def _each(value, convert):
+    """``convert`` applied to every array or number of an answer (a tuple's parts one by one)."""
+    if isinstance(value, tuple):
+        return tuple(_each(v, convert) for v in value)
+    return convert(value)
+
+
+def _complex(fn):
+    return lambda *args: _each(fn(*args), lambda v: np.asarray(v) + 0j)
+
+
+def _strings(fn):
+    return lambda *args: _each(fn(*args), lambda v: np.asarray(v).astype(str) if np.ndim(v) else str(v))
+
+
+#: checks whose answer is a yes/no or counts, for which the complex and string forms are refused by kind
+NUMERIC = [c for c in CHECKS if c not in (ex.check_separating_line, ex.check_interval_feasible_set, ex.check_rewire)]
+
+
+@pytest.mark.parametrize("check", NUMERIC, ids=_id)
+def test_complex_numbers_and_strings_are_not_answers(check):
+    """The right numbers as complex numbers or as text are refused (NumPy would drop the imaginary part or
+    read the digits)."""
+    for wrap, word in ((_complex, "complex"), (_strings, "string")):
+        result = check(wrap(REFERENCE[check]))
+        assert not result.passed and result.n_passed == 0, (wrap.__name__, result.message)
+        assert word in result.message, result.message
+
+
+@pytest.mark.parametrize("check", CHECKS, ids=_id)
+def test_a_function_that_edits_its_input_spoils_no_other_case(check):
+    def vandal(*args):
+        got = copy.deepcopy(REFERENCE[check](*args))  # (the answer may be one of the inputs)
+        for a in args:
+            for v in [a] if isinstance(a, np.ndarray) else getattr(a, "__dict__", {}).values():
+                if isinstance(v, np.ndarray) and v.flags.writeable and v.dtype.kind == "f":
+                    v[...] = 1e3  # after computing its answer, the function ruins what it was given
+        return got
+
+    result = check(vandal)
+    assert result.passed, result.message
+
+
+def test_a_function_that_never_returns_is_stopped(monkeypatch):
+    monkeypatch.setattr(ex.runner, "CASE_SECONDS", 0.5)
+
+    def stubborn(robot, p):
+        while True:
+            try:
+                time.sleep(10)
+            except Exception:  # noqa: BLE001 - the student's code swallows what it can
+                pass
+
+    start = time.perf_counter()
+    result = ex.check_ik(stubborn)
+    assert time.perf_counter() - start < 2 and not result.passed
+    assert "did not return within 0.5 s" in result.message
+
+
+@pytest.mark.parametrize("seed", [None, -1, 1.5, "abc", True, 2**70])
+def test_a_seed_that_is_not_one_is_refused(seed):
+    with pytest.raises(ValueError, match="seed must be a non-negative integer"):
+        ex.check_ik(REFERENCE[ex.check_ik], seed=seed)
+    assert ex.check_ik(REFERENCE[ex.check_ik], seed=np.int64(5)).passed
+
+
+def test_a_huge_answer_is_summarised_at_once():
+    start = time.perf_counter()
+    result = ex.check_ik(lambda robot, p: np.zeros(10**7))
+    assert time.perf_counter() - start < 5 and len(result.message) < 800
+    assert "(10000000 numbers)" in result.message

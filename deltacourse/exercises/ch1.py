@@ -14,6 +14,7 @@ from .runner import (
     _DEFAULT_ROBOT,
     CheckResult,
     _Case,
+    _checked,
     _close,
     _compare_arrays,
     _fmt,
@@ -27,6 +28,7 @@ from .runner import (
 __all__ = ["check_home_height", "check_lumped_masses", "check_axis_angle"]
 
 
+@_checked
 def check_home_height(home_height, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``home_height(robot) -> z_home``: the plate height (m) with all arms horizontal.
 
@@ -86,6 +88,7 @@ _LUMPED = ("I_b", "m_nt", "m_arm", "r_Gb")
 _LUMPED_UNITS = ", ".join(f"{n} in {u}" for n, u in zip(_LUMPED, ("kg m²", "kg", "kg", "m")))
 
 
+@_checked
 def check_lumped_masses(lumped_masses, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``lumped_masses(robot) -> (ib, m_nt, m_arm, r_gb)``: Codourey's lumped parameters (A.1)-(A.8).
 
@@ -135,6 +138,7 @@ def check_lumped_masses(lumped_masses, *, seed: int = 0, raise_on_failure: bool 
     )
 
 
+@_checked
 def check_axis_angle(axis_angle, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``axis_angle(robot, z) -> theta``: the common motor angle (rad) that puts the plate at (0, 0, z).
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..kinematics import fk_symbolic, ik_coefficients, ik_roots, ik_symbolic
 from ..robot import DeltaRobot
-from .runner import CheckResult, _Case, _close, _compare_arrays, _fmt, _robot_label, _run, _states, _wrap
+from .runner import CheckResult, _Case, _checked, _close, _compare_arrays, _fmt, _robot_label, _run, _states, _wrap
 
 __all__ = ["check_ik", "check_fk", "check_jacobian"]
 
@@ -21,6 +21,7 @@ def _ik_other_root(robot: DeltaRobot, p: np.ndarray) -> np.ndarray:
     return np.array([ik_roots(*ik_coefficients(robot, p, i))[1] for i in range(3)])
 
 
+@_checked
 def check_ik(ik, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``ik(robot, p) -> theta``: inverse kinematics, the working mode (elbows out), in rad.
 
@@ -84,6 +85,7 @@ def check_ik(ik, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResul
     )
 
 
+@_checked
 def check_fk(fk, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``fk(robot, theta) -> p``: forward kinematics, the lower intersection of the three spheres.
 
@@ -142,6 +144,7 @@ def check_fk(fk, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResul
     )
 
 
+@_checked
 def check_jacobian(jacobian, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``jacobian(robot, theta) -> J`` (3 x 3) with ``Pdot = J thetadot``.
 

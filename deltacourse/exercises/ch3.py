@@ -12,6 +12,7 @@ from .. import dynamics as dyn
 from .runner import (
     CheckResult,
     _Case,
+    _checked,
     _close,
     _compare_arrays,
     _fmt,
@@ -35,6 +36,7 @@ def _dyn_cases(seed: int, velocities: bool = False):
     return out
 
 
+@_checked
 def check_gravity_vector(gravity_torques, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``gravity_torques(robot, theta) -> G`` (3,): the torques that hold the robot at rest (A.13).
 
@@ -96,6 +98,7 @@ def check_gravity_vector(gravity_torques, *, seed: int = 0, raise_on_failure: bo
     )
 
 
+@_checked
 def check_mass_matrix(mass_matrix, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``mass_matrix(robot, theta) -> M`` (3 x 3), ``M = I_b 1 + m_nt J^T J`` (A.13).
 
@@ -153,6 +156,7 @@ def check_mass_matrix(mass_matrix, *, seed: int = 0, raise_on_failure: bool = Fa
     )
 
 
+@_checked
 def check_energies(energies, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``energies(robot, theta, dtheta) -> (T, V)``: kinetic and potential energy in J.
 

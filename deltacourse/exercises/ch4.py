@@ -14,7 +14,17 @@ import numpy as np
 
 from ..planning import WORKSPACE_XY, Rectangle, _roadmap_from_nodes, _sample_free
 from ..planning.trees import _rewire_mask, _steer
-from .runner import CheckResult, _Case, _compare_arrays, _compare_bool, _fmt, _random_obstacles, _run
+from .runner import (
+    CheckResult,
+    _Case,
+    _checked,
+    _compare_arrays,
+    _compare_bool,
+    _fmt,
+    _random_obstacles,
+    _real_numbers,
+    _run,
+)
 
 __all__ = [
     "check_segment_rectangle",
@@ -65,6 +75,7 @@ def _segment_cases(seed: int):
     return out
 
 
+@_checked
 def check_segment_rectangle(segment_hits_rectangle, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``segment_hits_rectangle(a, b, lower, upper) -> bool``.
 
@@ -120,15 +131,15 @@ def _edge_set(got, n: int) -> tuple[set | None, str | None]:
             pairs = arr
         else:
             return None, f"got an object of shape {arr.shape}; expected index pairs (i, j), shape (m, 2)"
-    try:
-        ints = np.asarray(pairs, dtype=float)
-    except (TypeError, ValueError):
-        return None, "got pairs that are not node indices"
+    ints, why = _real_numbers(pairs)
+    if ints is None:
+        return None, f"got pairs that are not node indices ({why})"
     if ints.size and (np.any(ints != np.round(ints)) or ints.min() < 0 or ints.max() >= n):
         return None, f"got pairs with entries that are not node indices 0 ... {n - 1}"
     return {(int(min(i, j)), int(max(i, j))) for i, j in ints.astype(int) if i != j}, None
 
 
+@_checked
 def check_prm_edges(roadmap_edges, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``roadmap_edges(nodes, k, obstacles) -> edges``: the learning phase of the PRM.
 
@@ -226,6 +237,7 @@ def _roulette_reference(lengths: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.minimum(np.searchsorted(_wheel(lengths), u, side="right"), len(lengths) - 1)
 
 
+@_checked
 def check_roulette_selection(roulette_wheel, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``roulette_wheel(lengths, u) -> indices``: roulette-wheel selection with given random numbers.
 
@@ -267,10 +279,10 @@ def check_roulette_selection(roulette_wheel, *, seed: int = 0, raise_on_failure:
         f, u = case.args
         if got is None:
             return f"expected the indices {_fmt(e)}, got None (is a `return` missing?)."
-        try:
-            a = np.asarray(got, dtype=float).reshape(e.shape)
-        except (TypeError, ValueError):
-            return f"expected {len(e)} indices {_fmt(e)}, got {_fmt(got)}."
+        a, why = _real_numbers(got)
+        if a is None or a.size != e.size:
+            return f"expected {len(e)} indices {_fmt(e)}, {why or f'got {_fmt(got)}'}."
+        a = a.reshape(e.shape)
         bad = np.flatnonzero(a != e)
         if bad.size == 0:
             return None
@@ -291,6 +303,7 @@ def check_roulette_selection(roulette_wheel, *, seed: int = 0, raise_on_failure:
     )
 
 
+@_checked
 def check_min_distance(min_distance, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``min_distance(path, obstacles) -> d``: the smallest distance (m) of a polyline to the obstacles.
 
@@ -369,6 +382,7 @@ def _steer_cases(seed: int) -> list[_Case]:
     return out
 
 
+@_checked
 def check_steer(steer, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``steer(x_near, x_rand, step) -> x_new``: the steer step of RRT and RRT*.
 
@@ -480,6 +494,7 @@ def _as_mask(got, m: int) -> tuple[np.ndarray | None, str | None]:
     return a, None
 
 
+@_checked
 def check_rewire(rewire, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``rewire(cost_new, cost_near, dist_near, free) -> mask``: the rewire step of RRT*.
 

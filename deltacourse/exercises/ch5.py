@@ -21,6 +21,7 @@ from .runner import (
     CheckResult,
     _as_float_array,
     _Case,
+    _checked,
     _close,
     _compare_arrays,
     _compare_bool,
@@ -48,6 +49,7 @@ def _vlc_reference(m, c, g, tau_max) -> float:
     return float(np.sqrt(x[0]))
 
 
+@_checked
 def check_vlc_point(vlc_point, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``vlc_point(m, c, g, tau_max) -> sdot_max``: the velocity limit curve at one ``s`` (5.17).
 
@@ -125,6 +127,7 @@ def check_vlc_point(vlc_point, *, seed: int = 0, raise_on_failure: bool = False)
     )
 
 
+@_checked
 def check_bellman_step(bellman_step, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``bellman_step(cost_next, stage) -> (cost_here, best_next)``: one stage of (5.31).
 
@@ -215,6 +218,7 @@ def _rest_to_rest_reference(mass, distance, f_acc, f_brake) -> np.ndarray:
     return np.array([v_peak / U + v_peak / B, s_switch, v_peak])
 
 
+@_checked
 def check_double_integrator(rest_to_rest, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``rest_to_rest(mass, distance, f_acc, f_brake) -> (T, s_switch, v_peak)``.
 
@@ -283,6 +287,7 @@ def check_double_integrator(rest_to_rest, *, seed: int = 0, raise_on_failure: bo
     )
 
 
+@_checked
 def check_joint_velocity_cap(velocity_cap, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``velocity_cap(dq, qdot_max) -> sdot_cap``: the VLC of joint-velocity limits.
 
@@ -364,6 +369,7 @@ def _interval_forces_reference(mass: float, q: np.ndarray, h: np.ndarray) -> tup
     return u, float(del_residuals(carriage, q, u, h)[-1, 0])  # (5.58) with rest at the end
 
 
+@_checked
 def check_interval_forces(interval_forces, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``interval_forces(mass, q, h) -> (u, end_residual)``: DMOC's forces on fixed nodes.
 
@@ -519,6 +525,7 @@ def _feasible_cases(seed: int) -> list:
     return cases
 
 
+@_checked
 def check_interval_feasible_set(interval_feasible, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``interval_feasible(m, c, g, ds, tau_max, b) -> bool``: is ``b`` in the interval's feasible set?
 

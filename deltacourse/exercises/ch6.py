@@ -16,6 +16,7 @@ from ..sppto import generalized_force as _generalized_force
 from .runner import (
     CheckResult,
     _Case,
+    _checked,
     _close,
     _compare_arrays,
     _compare_bool,
@@ -31,6 +32,7 @@ from .runner import (
 __all__ = ["check_generalized_force", "check_unknown_count", "check_separating_line", "check_path_cost"]
 
 
+@_checked
 def check_generalized_force(generalized_force, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``generalized_force(robot, p, tau) -> F`` (3,): the torques as a force on the plate (6.17).
 
@@ -122,6 +124,7 @@ def _sppto_counts_reference(n: int, n_obstacles: int) -> tuple[int, int, int]:
 _COUNTS = ("unknowns", "equalities", "line inequalities")
 
 
+@_checked
 def check_unknown_count(unknown_count, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``unknown_count(n, n_obstacles) -> (unknowns, equalities, line_inequalities)`` of the SPPTO program.
 
@@ -281,6 +284,7 @@ def _separating_cases(seed: int) -> list[_Case]:
     return out
 
 
+@_checked
 def check_separating_line(separates, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``separates(a, b, segment, obstacle, clearance) -> bool``: the line constraints of SPPTO (6.13)-(6.14).
 
@@ -378,6 +382,7 @@ def _path_cost_reference(points, h, weight_length, weight_time) -> float:
     return weight_length * float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))) + weight_time * total_time
 
 
+@_checked
 def check_path_cost(path_cost, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``path_cost(points, h, weight_length, weight_time) -> J``: the objective (6.19).
 

@@ -11,7 +11,7 @@ import numpy as np
 from .. import control as ctl
 from .. import dynamics as dyn
 from ..robot import DeltaRobot
-from .runner import CheckResult, _Case, _close, _compare_arrays, _fmt, _run, _unpack_numbers, _wrong_entries
+from .runner import CheckResult, _Case, _checked, _close, _compare_arrays, _fmt, _run, _unpack_numbers, _wrong_entries
 
 __all__ = ["check_computed_torque", "check_gains", "check_saturation_share"]
 
@@ -21,6 +21,7 @@ def _computed_torque_reference(M, h, ref, theta, dtheta, kp, kd) -> np.ndarray:
     return M @ ctl.commanded_acceleration(theta, dtheta, ref, kp, kd) + h
 
 
+@_checked
 def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``law(M, h, ref, theta, dtheta, kp, kd) -> tau`` (3,), the computed-torque law.
 
@@ -109,6 +110,7 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
     )
 
 
+@_checked
 def check_gains(gains, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``gains(omega_n, zeta) -> (kp, kd)`` for ``eddot + kd edot + kp e = 0``.
 
@@ -162,6 +164,7 @@ def check_gains(gains, *, seed: int = 0, raise_on_failure: bool = False) -> Chec
     )
 
 
+@_checked
 def check_saturation_share(share, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
     """Check ``share(t, tau, tau_max) -> float``: the share of the time some motor asks for more than its limit.
 

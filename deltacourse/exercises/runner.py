@@ -19,7 +19,12 @@ The chapter modules ``ch1`` ... ``ch7`` build their cases and reference answers 
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
+import numbers
+import signal
+import threading
 import types
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, nullcontext
@@ -210,6 +215,10 @@ def _fmt_float(v: float, digits: int = 6) -> str:
     return f"{v:.{digits}g}"
 
 
+#: an array with more numbers than this is shown by its shape and first numbers
+_FMT_NUMBERS = 64
+
+
 def _fmt(x: Any, digits: int = 6) -> str:
     """Short, one-line text of a number, array, tuple or other object (never more than ~400 chars)."""
     if x is None:
@@ -228,13 +237,16 @@ def _fmt(x: Any, digits: int = 6) -> str:
         a = None
     if a is not None and a.dtype.kind in "biuf" and a.ndim == 0:
         return _fmt(a.item(), digits)
+    if a is not None and a.dtype.kind in "biuf" and a.size > _FMT_NUMBERS:
+        head = ", ".join(_fmt(v, digits) for v in a.ravel()[:8].tolist())
+        return f"[{head}, ...] ({a.size} numbers)"
     if a is not None and a.dtype.kind in "biuf" and a.ndim >= 1:
         if a.ndim == 1:
             text = "[" + ", ".join(_fmt(v, digits) for v in a.tolist()) + "]"
         else:
             text = "[" + ", ".join(_fmt(row, digits) for row in a) + "]"
     elif isinstance(x, list):
-        text = "[" + ", ".join(_fmt(v, digits) for v in x) + "]"
+        text = "[" + ", ".join(_fmt(v, digits) for v in x[:_FMT_NUMBERS]) + (", ...]" if len(x) > _FMT_NUMBERS else "]")
     else:
         text = repr(x)
     return text if len(text) <= 400 else text[:400] + " ..."
@@ -254,14 +266,48 @@ def _fn_name(fn) -> str:
     return "your function" if not name or name == "<lambda>" else name
 
 
+def _real_numbers(got) -> tuple[np.ndarray | None, str | None]:
+    """The student's value as a float array, strictly: real numbers only (booleans and integers count).
+
+    Complex numbers, strings and other objects are refused with the reason, where NumPy would drop an
+    imaginary part or read a string of digits.
+
+    >>> _real_numbers([1, 2.5])[0]
+    array([1. , 2.5])
+    >>> _real_numbers(np.array([1 + 0j]))[1]
+    'got [(1+0j)], complex numbers: the answer is real (a square root or arccos of a number out of range?)'
+    >>> _real_numbers("0.5")[1]
+    "got '0.5', a string, not numbers"
+    """
+    if isinstance(got, (str, bytes)):
+        return None, f"got {_fmt(got)}, a string, not numbers"
+    try:
+        a = np.asarray(got)
+    except Exception:  # noqa: BLE001 - an odd object from the student
+        return None, f"got {_fmt(got)}, which is not an array of numbers"
+    if a.dtype.kind == "c" or isinstance(got, numbers.Complex) and not isinstance(got, numbers.Real):
+        if a.dtype.kind != "c" or a.size > _FMT_NUMBERS:
+            text = _fmt(got)
+        else:
+            text = str(a.item()) if a.ndim == 0 else "[" + ", ".join(map(str, a.ravel())) + "]"
+        return (
+            None,
+            f"got {text}, complex numbers: the answer is real (a square root or arccos of a number out of range?)",
+        )
+    if a.dtype.kind in "USV":
+        return None, f"got {_fmt(got)}, strings, not numbers"
+    if a.dtype.kind not in "biuf":
+        return None, f"got {_fmt(got)}, which is not an array of numbers"
+    return a.astype(float), None
+
+
 def _as_float_array(got, shape: tuple) -> tuple[np.ndarray | None, str | None]:
     """The student's value as a float array of ``shape``, or (None, reason)."""
     if got is None:
         return None, "got None (your function returned nothing: is a `return` missing?)"
-    try:
-        a = np.asarray(got, dtype=float)
-    except (TypeError, ValueError):
-        return None, f"got {_fmt(got)}, which is not an array of numbers"
+    a, why = _real_numbers(got)
+    if a is None:
+        return None, why
     if a.shape != shape:
         if a.size == int(np.prod(shape)) and len(shape) == 1:
             a = a.reshape(shape)
@@ -285,16 +331,63 @@ class _Case:
 
 
 def _copy_args(args: tuple) -> tuple:
-    """Copies of mutable arguments, so that a function that modifies its input cannot spoil the check."""
-    out = []
-    for a in args:
-        if isinstance(a, np.ndarray):
-            out.append(a.copy())
-        elif isinstance(a, list):
-            out.append(list(a))
-        else:
-            out.append(a)
-    return tuple(out)
+    """Deep copies of a case's arguments, so that a function that modifies its input (an array, a list, an
+    obstacle's cached corners) cannot spoil the check or the cases after it."""
+    return copy.deepcopy(args)
+
+
+#: seconds a student's function may take on one hidden case before the check stops it
+CASE_SECONDS = 10.0
+
+
+class _CaseTimeout(BaseException):
+    """Raised into a student's function that runs over :data:`CASE_SECONDS` (not an Exception, so that an
+    ``except Exception`` in the student's code does not swallow it)."""
+
+
+@contextmanager
+def _case_time_limit(seconds: float) -> Iterator[None]:
+    """Raise :class:`_CaseTimeout` into the block after ``seconds`` (on the main thread, where signals arrive)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def alarm(signum, frame):
+        raise _CaseTimeout
+
+    previous = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _seed(seed) -> int:
+    """A check's ``seed``: a non-negative integer (a NumPy integer too)."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**62:
+        raise ValueError(f"seed must be a non-negative integer (below 2**62), got {seed!r}")
+    return int(seed)
+
+
+def _checked(check: Callable[..., CheckResult]) -> Callable[..., CheckResult]:
+    """Every check's entry: ``seed`` and ``raise_on_failure`` validated before any case is drawn.
+
+    >>> from deltacourse.exercises import check_ik
+    >>> check_ik(lambda robot, p: p, seed=-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: seed must be a non-negative integer (below 2**62), got -1
+    """
+
+    @functools.wraps(check)
+    def entry(fn, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
+        if not isinstance(raise_on_failure, (bool, np.bool_)):
+            raise ValueError(f"raise_on_failure must be True or False, got {raise_on_failure!r}")
+        return check(fn, seed=_seed(seed), raise_on_failure=bool(raise_on_failure))
+
+    return entry
 
 
 def _verdict(passed: bool, message: str, n: int, raise_on_failure: bool, n_passed: int = 0) -> CheckResult:
@@ -340,8 +433,14 @@ def _run(
     for case in cases:
         args = _copy_args(case.args)
         try:
-            with np.errstate(all="ignore"), guard():
+            with np.errstate(all="ignore"), guard(), _case_time_limit(CASE_SECONDS):
                 got = fn(*args)
+        except _CaseTimeout:
+            error = error or (
+                f"Not yet: for input {case.label}, {name} did not return within {CASE_SECONDS:g} s, so the check "
+                "stopped there (an endless loop? a search without a bound?)."
+            )
+            break
         except NotImplementedError:
             error = error or (
                 f"Not yet: {name} raised NotImplementedError for input {case.label}: "
@@ -456,7 +555,10 @@ def _compare_bool(got, expected: bool, why: str, hints=()) -> str | None:
     """
     if got is None:
         return f"expected {expected} ({why}), got None (is a `return` missing?)."
-    if not isinstance(got, (bool, np.bool_)) and not (np.ndim(got) == 0 and got in (0, 1)):
+    plain = isinstance(got, (int, np.integer)) and not isinstance(got, (bool, np.bool_)) and got in (0, 1)
+    if isinstance(got, (str, bytes)):
+        return f"expected {expected} ({why}), got {_fmt(got)}, a string, not True or False."
+    if not isinstance(got, (bool, np.bool_)) and not plain:
         return f"expected {expected} ({why}), got {_fmt(got)}, which is not True or False."
     if bool(got) == expected:
         return None
@@ -473,10 +575,10 @@ def _unpack_numbers(got, size: int, expected: str, numbers: str) -> tuple[np.nda
     """
     if got is None:
         return None, f"expected {expected}, got None (is a `return` missing?)."
-    try:
-        a = np.asarray(got, dtype=float).ravel()
-    except (TypeError, ValueError):
-        return None, f"expected {numbers}, got {_fmt(got)}."
+    a, why = _real_numbers(got)
+    if a is None:
+        return None, f"expected {numbers}, {why}."
+    a = a.ravel()
     if a.shape != (size,):
         return None, f"expected {numbers}, got {a.size}: {_fmt(got)}."
     return a, None
