@@ -27,6 +27,7 @@ import json
 import os
 import queue
 import re
+import stat
 import subprocess
 import sys
 import time
@@ -318,7 +319,12 @@ def _write_feedback(coursedir, assignment: str, student: str, notebook: str, row
             nbformat.v4.new_output("stream", name="stdout", text=text),
             nbformat.v4.new_output("execute_result", {"text/plain": f"{r.verified_points:g}"}, execution_count=None),
         ]
-    nbformat.write(nb, path)
+    mode = path.stat().st_mode
+    path.chmod(mode | stat.S_IWUSR)  # nbgrader leaves its autograded notebooks read-only
+    try:
+        nbformat.write(nb, path)
+    finally:
+        path.chmod(mode)
 
 
 def _write_reports(coursedir, assignment: str, rows: list[Row]) -> tuple[Path, Path]:
@@ -387,7 +393,13 @@ def grade(
     rows: list[Row] = []
     bar = tqdm(total=len(who) * len(todo), desc=f"verify {assignment}", unit="exercise", disable=not progress)
     with Gradebook(coursedir.db_url, coursedir.course_id) as gb:
-        points = {e.label: gb.find_grade_cell(f"{e.label}-test", e.notebook, assignment).max_score for e in todo}
+        try:
+            points = {e.label: gb.find_grade_cell(f"{e.label}-test", e.notebook, assignment).max_score for e in todo}
+        except MissingEntry as exc:
+            raise ValueError(
+                f"the gradebook does not know every test cell of {assignment!r} ({exc}): "
+                f"run `nbgrader generate_assignment {assignment} --force` after changing source/"
+            ) from None
         kernel = {}
         for s in who:
             for e in todo:
