@@ -15,7 +15,7 @@ export DELTACOURSE_BUILD_ID
 
 help:
 	@echo "make book    build the HTML book (every notebook executed) into _build/html"
-	@echo "make test    unit tests, doctests and every notebook, cell by cell (tools/notebook_tests.py)"
+	@echo "make test    unit tests, doctests and every notebook through nbval, cell by cell (tools/nbval_book.py)"
 	@echo "make lint    ruff: lint and format check of the Python sources (config in pyproject.toml)"
 	@echo "make lab     JupyterLab on the notebooks"
 	@echo "make book-student / make student-notebooks   the students' edition, without solutions"
@@ -65,8 +65,8 @@ XDIST := -n 2 --dist loadfile
 
 # one pytest run for the unit tests, the doctests and the notebooks, so that neither core idles between them
 # (the notebooks, the longest files, first: xdist would otherwise order the files by their number of tests and
-# leave long notebooks for the end); the notebooks execute as the book executes them, and the next make book
-# uses their outputs (tools/stale.py)
+# leave long notebooks for the end); nbval runs the notebooks as the book executes them (tools/nbval_book.py),
+# and the next make book uses their outputs (tools/stale.py)
 test: $(STAMP)
 	$(PY) -m pytest $(XDIST) --no-loadscope-reorder -p no:cacheprovider notebooks tests deltacourse tools
 	@$(MAKE) --no-print-directory no-strays

@@ -10,8 +10,8 @@ that cache does not see are handled here.
   (``tools/package_graph.py``), lose their cached outputs and are touched, so that Sphinx reads and
   executes exactly those again. With nothing changed nothing is marked; with no record of the package
   (a first build, or a deleted record) every cached output is dropped.
-* **Outputs from the notebook tests.** ``make test`` executes every notebook as the book does
-  (``tools/notebook_tests.py``) and saves each one that passed in ``_build/executed`` with
+* **Outputs from the notebook tests.** ``make test`` runs every notebook through nbval as the book
+  executes it (``tools/nbval_book.py``) and saves each one that passed in ``_build/executed`` with
   :func:`notebook_state`: the notebook's bytes and the hashes of the components it imports. A saved
   notebook whose state is still the current one goes into the cache, so the book shows it without
   executing the notebook again; any other is thrown away.
