@@ -151,10 +151,12 @@ def _keep(item) -> None:
     run, build = _run(item), Path(item.config.getoption("book_build"))
     nb = nbformat.reads(run["source"].decode(), 4)
     code = [cell for cell in nb.cells if cell.cell_type == "code"]
-    if item.path.parent != KEPT or len(run["outputs"]) < len(code) and "failed" not in run:
-        return  # not the course's, or cells were left out (-k, NBVAL_SKIP): nothing to say of it
+    if item.path.parent != KEPT:
+        return
     if "failed" in run or not run["keep"]:
         return stale.discard_executed(item.path, build=build)
+    if len(run["outputs"]) < len(code):
+        return  # cells were left out (-k, NBVAL_SKIP): the book executes the notebook itself
     count = 0
     for k, cell in enumerate(code):
         if cell.source.strip():  # as nbclient, which executes no empty cell
