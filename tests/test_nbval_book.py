@@ -1,9 +1,10 @@
 """``tools/nbval_book.py``: nbval runs the notebooks as the book does, and what they computed is kept for the book.
 
 The plugin runs in a pytest of its own on two workers, over small notebooks (a failing cell, the kernel's
-state from cell to cell, widgets, a cell with thousands of outputs, a cleared output), every worker's first
-kernel dying on start; a second pytest beside it, with a short timeout per cell, runs a cell past it and a
-cell that kills its kernel. Each test reads its notebook's outcomes from those two runs.
+state from cell to cell, widgets and the book's cell tags, a cell with thousands of outputs, a cleared
+output, a cell that only nbval lets raise), every worker's first kernel dying on start; a second pytest
+beside it, with a short timeout per cell, runs a cell past it and a cell that kills its kernel. Each test
+reads its notebook's outcomes from those two runs.
 """
 
 from __future__ import annotations
@@ -58,12 +59,16 @@ def pytest_runtest_call(item):
 """
 #: the same widget ids in every run of a notebook, so that two runs compare byte for byte
 SAME_IDS = "import itertools\nimport uuid\n\nids = itertools.count(1)\nuuid.uuid4 = lambda: uuid.UUID(int=next(ids))"
-WIDGETS = [
+#: widgets, a figure, a result, and cells with the tags the book's executor reads
+BOOK = [
     SAME_IDS,
     "import ipywidgets as w\n\nslider, text = w.IntSlider(3), w.IntText()\nw.jslink((slider, 'value'), (text, 'value'))"
     "\nslider.value = 5\nw.VBox([slider, text, w.Image(value=bytes(range(256)), format='png')])",
     "import matplotlib.pyplot as plt\n\nplt.plot([0, 1], [1, 0])\nplt.show()\nprint(text.value)",
     "6 * 7",
+    ("text.value = 0", ["skip-execution"]),
+    ("1 / 0", ["raises-exception"]),
+    "print(text.value)",
 ]
 MANY = 4000  # outputs of one cell: twice what the kernel queues for a reader who waits for the reply
 MANY_OUTPUTS = (
@@ -72,8 +77,12 @@ MANY_OUTPUTS = (
 CLEARED = "from IPython.display import clear_output\n\nprint(1)\nclear_output()\nprint(2)"
 
 
-def _notebook(path: Path, *sources: str) -> Path:
-    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in sources])
+def _notebook(path: Path, *cells: str | tuple[str, list[str]]) -> Path:
+    """A notebook of code cells, each given by its source or by its source and tags."""
+    cells = [(c, []) if isinstance(c, str) else c for c in cells]
+    nb = nbformat.v4.new_notebook(
+        cells=[nbformat.v4.new_code_cell(s, metadata={"tags": t} if t else {}) for s, t in cells]
+    )
     nb.metadata.kernelspec = {"name": "python3", "display_name": "Python 3", "language": "python"}
     nbformat.write(nb, path)
     return path
@@ -113,11 +122,12 @@ def run(tmp_path_factory) -> dict:
             "assert os.environ['DELTACOURSE_STATIC_WIDGETS'] == '1'",  # the studies precompute their panes
             f"assert os.getcwd() == {str(folder)!r}",  # in the notebook's folder
         ),
-        _notebook(folder / "widgets.ipynb", *WIDGETS),
+        _notebook(folder / "book.ipynb", *BOOK),
+        _notebook(folder / "raises.ipynb", "# NBVAL_RAISES_EXCEPTION\n1 / 0"),  # nbval lets it raise, the book stops
         _notebook(folder / "many.ipynb", MANY_OUTPUTS),
         _notebook(folder / "clear.ipynb", CLEARED),  # nbval keeps no clear_output: the book would show only 2
     ]
-    for nb in (notebooks[0], notebooks[-1]):  # what an earlier run kept of them
+    for nb in (nb for nb in notebooks if nb.stem in ("broken", "raises", "clear")):  # what an earlier run kept
         stale.save_executed(nb, nb.read_bytes(), nbformat.read(nb, 4), 1.0, build=build)
     short, short_build = tmp_path_factory.mktemp("short"), tmp_path_factory.mktemp("short-book")
     timed = [
@@ -171,11 +181,11 @@ def test_a_notebook_that_passed_is_kept_with_its_state(run):
     assert kept.metadata.language_info.name == "python"
 
 
-def test_a_kept_notebook_is_the_one_the_books_executor_writes_widgets_included(run):
-    assert _cells(run, "widgets.ipynb") == ["passed"] * len(WIDGETS)
-    kept = _kept(run, "widgets.ipynb")
+def test_a_kept_notebook_is_byte_for_byte_the_one_the_books_executor_writes(run):
+    assert _cells(run, "book.ipynb") == ["passed"] * 4 + ["skipped"] + ["passed"] * 2  # skip-execution
+    kept = _kept(run, "book.ipynb")
     assert len(kept.metadata.widgets["application/vnd.jupyter.widget-state+json"]["state"]) >= 8
-    nb = nbformat.read(run["folder"] / "widgets.ipynb", 4)
+    nb = nbformat.read(run["folder"] / "book.ipynb", 4)
     book = NotebookClient(nb, timeout=60, record_timing=False, resources={"metadata": {"path": str(run["folder"])}})
     book.execute()  # as the book's builder executes it (jupyter-cache)
     assert nbformat.writes(kept) == nbformat.writes(book.nb)
@@ -184,7 +194,7 @@ def test_a_kept_notebook_is_the_one_the_books_executor_writes_widgets_included(r
 def test_a_kernel_that_dies_on_start_is_started_once_more(run):
     # every worker's first kernel died: the notebooks it ran still passed, all of them
     assert 1 <= len((run["folder"] / "died").read_text().split()) <= 2
-    assert {run["outcomes"][nb, "Cell 0"] for nb in ("state.ipynb", "widgets.ipynb", "many.ipynb")} == {"passed"}
+    assert {run["outcomes"][nb, "Cell 0"] for nb in ("state.ipynb", "book.ipynb", "many.ipynb")} == {"passed"}
 
 
 def test_a_kernel_that_dies_in_a_cell_fails_it_at_once(run):
@@ -202,6 +212,7 @@ def test_a_cell_past_its_timeout_fails_and_the_cells_below_are_skipped(run):
     assert "Timeout of 3 seconds exceeded" in run["short_output"]
 
 
-def test_a_notebook_whose_messages_nbval_does_not_keep_is_left_to_the_book(run):
-    assert _cells(run, "clear.ipynb") == ["passed"]
-    assert not list((run["build"] / stale.EXECUTED).glob("clear.*"))  # what an earlier run kept is gone too
+@pytest.mark.parametrize("notebook", ["clear", "raises"])
+def test_a_notebook_that_nbval_runs_otherwise_than_the_book_is_left_to_the_book(run, notebook):
+    assert _cells(run, f"{notebook}.ipynb") == ["passed"]
+    assert not list((run["build"] / stale.EXECUTED).glob(f"{notebook}.*"))  # what an earlier run kept is gone too

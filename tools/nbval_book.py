@@ -10,17 +10,21 @@ with ``-p nbval_book``, adds what the book needs:
   ``DELTACOURSE_STATIC_WIDGETS=1`` (the studies precompute their panes, :mod:`deltacourse.explorer`) and
   each cell the book's timeout (``_config.yml``) unless ``--nbval-cell-timeout`` is given.
 * **The kernel.** A kernel that dies on start (the kernels of both workers can be handed the same free
-  port) is started once more. While a cell runs, its messages are read as they come (nbval reads them
+  port) is started once more. It keeps its history (execution counts, ``In[k]`` in tracebacks), as in
+  the book and unlike nbval's. While a cell runs, its messages are read as they come (nbval reads them
   only after the cell's reply, and the kernel drops the ones that queue up beyond zmq's limit of about
   2000), and a kernel that dies fails the cell at once instead of at the timeout.
-* **A failed cell** skips the cells below it, as the book stops at it.
+* **A failed cell** skips the cells below it, as the book stops at it. A cell tagged ``skip-execution``
+  is skipped, as the book skips it.
 * **The book's cache.** When every cell of one of the course's notebooks passed, the notebook is saved in
   ``_build/executed`` as the book's executor (nbclient) would have written it: nbval's outputs, the
   execution counts, the kernel's ``language_info`` and its widgets' state (``Widget.get_manager_state()``,
   what nbclient stores from the widgets' messages). The next ``make book`` takes it (``tools/stale.py``)
   if the notebook and the package are unchanged; a notebook with a failed cell is forgotten there.
-  nbval merges a cell's output streams (as the book does when it shows them); a notebook whose messages
-  nbval does not keep (``clear_output``, display updates) is not saved, and the book executes it.
+  nbval merges a cell's output streams (as the book does when it shows them). The book executes a
+  notebook itself where nbval's run differs from its own: a message nbval does not keep (``clear_output``,
+  display updates), a cell nbval skips (``# NBVAL_SKIP``) or lets raise without the ``raises-exception``
+  tag (``# NBVAL_RAISES_EXCEPTION``: the book stops at that cell).
 * ``-n`` without ``--dist`` becomes ``--dist loadfile``: a notebook's cells run on one worker.
 
 nbval itself stops each kernel at once (``shutdown_kernel(now=True)``) when the notebook's last cell is
@@ -68,6 +72,10 @@ class CourseKernel(nbval.plugin.RunningKernel):
             except RuntimeError as err:  # a port it was given was taken before the kernel could bind it
                 if attempt + 1 == KERNEL_STARTS or "Kernel died before replying" not in str(err):
                     raise
+
+    def execute_cell_input(self, cell_input, allow_stdin=None):
+        # with the kernel's history, as the book's executor runs a cell: its execution counts and tracebacks
+        return self.kc.execute(cell_input, store_history=True, allow_stdin=allow_stdin, stop_on_error=False)
 
     def get_message(self, stream, timeout=None):
         if stream == "iopub" and self.iopub:
@@ -118,10 +126,17 @@ def _run(item) -> dict:
     return item.parent.stash[RUN]
 
 
+def _skipped(cell) -> bool:
+    """Whether the book's executor (nbclient) leaves a code cell out."""
+    return not cell.source.strip() or "skip-execution" in cell.metadata.get("tags", [])
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item) -> None:
     if isinstance(item, nbval.plugin.IPyNbCell) and "failed" in _run(item):
         pytest.skip(f"a cell above failed (Cell {_run(item)['failed']})")
+    if isinstance(item, nbval.plugin.IPyNbCell) and _skipped(item.cell):
+        pytest.skip("the book does not execute this cell")
 
 
 @pytest.hookimpl(wrapper=True)
@@ -134,6 +149,8 @@ def pytest_runtest_makereport(item, call):
         elif report.when == "call":
             run["outputs"][item.cell_num] = item.test_outputs
             run["keep"] &= "unhandled iopub msg" not in report.capstdout  # nbval dropped a message
+            raised = any(out.output_type == "error" for out in item.test_outputs)
+            run["keep"] &= not raised or "raises-exception" in item.cell.metadata.get("tags", [])
     return report
 
 
@@ -155,16 +172,13 @@ def _keep(item) -> None:
         return
     if "failed" in run or not run["keep"]:
         return stale.discard_executed(item.path, build=build)
-    if len(run["outputs"]) < len(code):
+    if len(run["outputs"]) < sum(not _skipped(cell) for cell in code):
         return  # cells were left out (-k, NBVAL_SKIP): the book executes the notebook itself
     count = 0
     for k, cell in enumerate(code):
-        if cell.source.strip():  # as nbclient, which executes no empty cell
+        if not _skipped(cell):
             count += 1
             cell.execution_count, cell.outputs = count, nbformat.from_dict(run["outputs"][k])
-            for out in cell.outputs:
-                if out.output_type == "execute_result":  # nbval keeps no history: the kernel counts 1 throughout
-                    out.execution_count = count
     kc = item.parent.kernel.kc
     nb.metadata.language_info = kc.kernel_info(reply=True, timeout=60)["content"]["language_info"]
     reply = kc.execute("", silent=True, store_history=False, user_expressions={"s": STATE}, reply=True, timeout=60)
