@@ -165,13 +165,13 @@ def pytest_runtest_teardown(item, nextitem):
 
 def _keep(item) -> None:
     """Save a course notebook that passed whole for the book, or forget the one saved before."""
-    run, build = _run(item), Path(item.config.getoption("book_build"))
-    nb = nbformat.reads(run["source"].decode(), 4)
-    code = [cell for cell in nb.cells if cell.cell_type == "code"]
     if item.path.parent != KEPT:
         return
+    run, build = _run(item), Path(item.config.getoption("book_build"))
     if "failed" in run or not run["keep"]:
         return stale.discard_executed(item.path, build=build)
+    nb = nbformat.reads(run["source"].decode(), 4)
+    code = [cell for cell in nb.cells if cell.cell_type == "code"]
     if len(run["outputs"]) < sum(not _skipped(cell) for cell in code):
         return  # cells were left out (-k, NBVAL_SKIP): the book executes the notebook itself
     count = 0
