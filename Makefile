@@ -79,10 +79,11 @@ lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
-# the built book in headless Chromium (Debian's package, installed here when missing), two browsers at a time
+# the built book in headless Chromium (Debian's package, installed here when missing), two browsers at a time;
+# then the built pages' generated text and equation numbers (tests/test_rendered_pages.py)
 browser-test: $(STAMP)
 	@command -v chromium >/dev/null || { apt-get update -qq && apt-get install -y -qq chromium >/dev/null; }
-	$(PY) -m pytest -p no:cacheprovider -o addopts="" -n 2 tests/browser
+	$(PY) -m pytest -p no:cacheprovider -o addopts="" -n 2 tests/browser tests/test_rendered_pages.py
 
 # the lecturer's edition is `make book`; these two leave the solutions out
 student-notebooks: $(STAMP)

@@ -54,6 +54,8 @@ sphinx:
   local_extensions:
     offline_assets: book/_ext
     parallel_read: book/_ext
+    # the equations numbered chapter by chapter, (4.1), (4.2), ... (book/_ext/chapter_equations.py)
+    chapter_equations: book/_ext
   config:
     # everything a page loads comes with the book (book/_ext/offline_assets.py)
     mathjax_path: vendor/mathjax/tex-mml-chtml.js
