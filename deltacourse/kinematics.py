@@ -1,9 +1,11 @@
-"""The Delta robot's kinematic equations as functions (thesis §3.2-3.3), below :class:`~deltacourse.robot.DeltaRobot`.
+"""The Delta robot's kinematic equations as functions (course §2.1, thesis §3.2-3.3), below
+:class:`~deltacourse.robot.DeltaRobot`.
 
 These are the formulas that the robot's methods and the symbolic models (dynamics, SPPTO) share,
-written once: the arm azimuths ``PHI``, the closure of one leg as ``a cos(theta) + b sin(theta) = K``
-(:func:`ik_coefficients`) and its two roots (:func:`ik_roots`), the intersection of three spheres
-(:func:`_trilaterate`) and the CasADi versions of inverse and forward kinematics. The functions take
+written once: the arm azimuths ``PHI``, the closure of one leg as
+``kappa_1 cos(theta) + kappa_2 sin(theta) = kappa_3`` (:func:`ik_coefficients`, the course's (2.4)) and its
+two roots (:func:`ik_roots`, (2.5)), the intersection of three spheres (:func:`_trilaterate`, (2.6)) and the
+CasADi versions of inverse and forward kinematics. The functions take
 any object with the robot's lengths ``la``, ``lb``, ``ra``, ``rb``.
 """
 
@@ -41,7 +43,7 @@ def _as_batch(x, name: str, width: int = 3) -> tuple[np.ndarray, bool]:
 
 
 def _trilaterate(centres, radius, xp):
-    """Lower intersection of three spheres of equal ``radius`` about the rows of ``centres``.
+    """Lower intersection of three spheres of equal ``radius`` about the rows of ``centres`` (2.6).
 
     Works for NumPy batches (``centres`` of shape (n, 3, 3), ``xp = numpy``) and for a single
     CasADi expression (``centres`` a list of three 3-vectors, ``xp = casadi``). Returns the point(s)
@@ -132,11 +134,12 @@ def fk_symbolic(robot: DeltaRobot, theta):
 
 
 def ik_coefficients(robot: DeltaRobot, p, i: int):
-    """``(a, b, K)`` of leg ``i``'s closure ``a cos(theta_i) + b sin(theta_i) = K`` (3.2).
+    """``(kappa_1, kappa_2, kappa_3)`` of leg ``i``'s closure ``kappa_1 cos(theta_i) + kappa_2 sin(theta_i) = kappa_3``,
+    the course's (2.4) (thesis (3.1)-(3.4)).
 
     Works on NumPy numbers and on CasADi expressions alike (``p`` indexable as ``p[0], p[1], p[2]``):
-    in the frame of arm ``i`` the plate is at ``(x, y, z)``, ``d = R_A - R_B - x``, ``a = 2 L_A d``,
-    ``b = 2 L_A z``, ``K = L_B^2 - L_A^2 - d^2 - y^2 - z^2``.
+    in the frame of arm ``i`` (2.2) the plate is at ``(x, y, z)``, ``kappa_1 = 2 L_A (R_A - R_B - x)``,
+    ``kappa_2 = 2 L_A z``, ``kappa_3 = L_B^2 - L_A^2 - (R_A - R_B - x)^2 - y^2 - z^2``.
 
     >>> from deltacourse import DeltaRobot
     >>> a, b, k = ik_coefficients(DeltaRobot(), [0.0, 0.0, DeltaRobot().home_z], 0)
@@ -152,13 +155,14 @@ def ik_coefficients(robot: DeltaRobot, p, i: int):
 
 
 def ik_roots(a, b, k):
-    """The two solutions of ``a cos(theta) + b sin(theta) = K`` (3.2): ``(working, other)``.
+    """The two solutions of ``a cos(theta) + b sin(theta) = k`` (the course's (2.5), with ``a, b, k`` for
+    ``kappa_1, kappa_2, kappa_3``): ``(working, other)``.
 
-    ``theta = atan2(b, a) +- acos(K / sqrt(a^2 + b^2))``. The working mode (elbows out) is the root
-    with the larger ``cos(theta)``; since ``cos(alpha + beta) - cos(alpha - beta) = -2 sin(alpha) sin(beta)``
-    with ``sin(alpha)`` of the sign of ``b`` and ``sin(beta) >= 0``, that is the ``+`` root where ``b <= 0``
-    (the plate below the base) and the ``-`` root where ``b > 0``. NaN where ``|K| > sqrt(a^2 + b^2)``
-    (out of reach). Accepts NumPy arrays or CasADi expressions (then without the NaN check).
+    ``theta = atan2(b, a) +- acos(k / sqrt(a^2 + b^2))``. The working mode (elbows out) is the root
+    with the larger ``cos(theta)``; since ``cos(u + w) - cos(u - w) = -2 sin(u) sin(w)`` with ``u = atan2(b, a)``
+    of the sign of ``b`` and ``sin(w) >= 0``, that is the ``+`` root where ``b <= 0`` (the plate below the
+    base) and the ``-`` root where ``b > 0``. NaN where ``|k| > sqrt(a^2 + b^2)`` (out of reach). Accepts
+    NumPy arrays or CasADi expressions (then without the NaN check).
 
     >>> from deltacourse import DeltaRobot
     >>> a, b, k = ik_coefficients(DeltaRobot(), [0.0, 0.0, DeltaRobot().home_z], 0)

@@ -1,4 +1,4 @@
-"""The Delta robot D4-500: parameters, kinematics and singularities (thesis ch. 3).
+"""The Delta robot D4-500: parameters, kinematics and singularities (course chapters 1-2, thesis ch. 3).
 
 Conventions (the course's, stated once on the notation page and used everywhere):
 
@@ -10,10 +10,11 @@ Conventions (the course's, stated once on the notation page and used everywhere)
 
 Geometry of leg ``i`` with the unit vector ``e_i = (cos phi_i, sin phi_i, 0)``:
 
-* motor axis point ``F_i = R_A e_i``
-* elbow ``E_i = (R_A + L_A cos theta_i) e_i + (0, 0, -L_A sin theta_i)``
-* plate joint ``P_i = P + R_B e_i``
-* closure ``|E_i - P_i|^2 = L_B^2`` (three equations, one per leg).
+* hinge ``H_i = R_A e_i`` on the motor axis, elbow ``E_i = (R_A + L_A cos theta_i) e_i + (0, 0, -L_A sin theta_i)``
+  and plate joint ``Q_i = P + R_B e_i``, (1.4) of the course;
+* closure ``|Q_i - E_i|^2 = L_B^2`` (three equations, one per leg), (2.1), thesis (3.13)-(3.15).
+
+Equation numbers are the course's, with the thesis' beside: "(2.4), thesis (3.1)-(3.4)".
 
 Every function accepts one configuration of shape ``(3,)`` or a batch of shape ``(n, 3)``.
 
@@ -139,30 +140,31 @@ class DeltaRobot:
         if self.lb <= abs(self.ra - self.rb):
             raise ValueError("lb must exceed |ra - rb|, otherwise the plate cannot hang below the base")
 
-    # ------------------------------------------------------------------ lumped masses (App. A.1)
+    # ------------------------------------------------------------------ lumped masses (1.1)-(1.3), thesis App. A.1
     @property
     def ib(self) -> float:
-        """Arm inertia about the motor axis ``I_b = I_m + L_A^2 (m_a/3 + m_elbow + 2 rho m_b)`` (A.3)."""
+        """Arm inertia about the motor axis ``I_b = I_m + L_A^2 (m_a/3 + m_elbow + 2 rho m_b)``, (1.1), thesis (A.3)."""
         return self.im + self.la**2 * (self.ma / 3 + self.m_elbow + 2 * self.r * self.mb)
 
     @property
     def m_nt(self) -> float:
-        """Mass moving with the plate ``m_nt = m_c + m_payload + 6 (1 - rho) m_b`` (A.4)."""
+        """Mass moving with the plate ``m_nt = m_c + m_payload + 6 (1 - rho) m_b``, (1.2), thesis (A.8)."""
         return self.mc + self.payload + 6 * (1 - self.r) * self.mb
 
     @property
     def m_arm(self) -> float:
-        """Mass of one arm with its elbow and lumped forearm share, ``m_a + m_elbow + 2 rho m_b``."""
+        """Mass of one arm with its elbow and lumped forearm share, ``m_arm = m_a + m_elbow + 2 rho m_b`` (1.3)."""
         return self.ma + self.m_elbow + 2 * self.r * self.mb
 
     @property
     def r_gb(self) -> float:
-        """Distance from the motor axis to the arm's centre of mass ``r_Gb`` (A.5)."""
+        """Distance ``r_Gb = L_A (m_a/2 + m_elbow + 2 rho m_b) / m_arm`` of the arm's centre of mass from the motor
+        axis, (1.3), thesis (A.1)."""
         return self.la * (self.ma / 2 + self.m_elbow + 2 * self.r * self.mb) / self.m_arm
 
     @property
     def home_z(self) -> float:
-        """Plate height with all arms horizontal: ``-sqrt(L_B^2 - (R_A - R_B + L_A)^2)``.
+        """Plate height with all arms horizontal: ``z_home = -sqrt(L_B^2 - (R_A - R_B + L_A)^2)`` (1.5).
 
         >>> round(DeltaRobot().home_z, 6)
         -0.340441
@@ -171,7 +173,7 @@ class DeltaRobot:
 
     # ------------------------------------------------------------------ geometry of the legs
     def elbows(self, theta) -> np.ndarray:
-        """Elbow points ``E_i`` for joint angles ``theta``; shape ``(3, 3)`` or ``(n, 3, 3)``, row i = leg i.
+        """Elbow points ``E_i`` (1.4) for joint angles ``theta``; shape ``(3, 3)`` or ``(n, 3, 3)``, row i = leg i.
 
         >>> DeltaRobot().elbows([0, 0, 0])[0].round(6).tolist()
         [0.25, 0.0, -0.0]
@@ -183,24 +185,25 @@ class DeltaRobot:
         return j[0] if single else j
 
     def motor_points(self) -> np.ndarray:
-        """Motor-axis points ``F_i = R_A e_i``, shape ``(3, 3)``."""
+        """The hinges ``H_i = R_A e_i`` of the arms on their motor axes (1.4), shape ``(3, 3)``."""
         return self.ra * _E.copy()
 
     def plate_joints(self, p) -> np.ndarray:
-        """Plate joints ``P_i = P + R_B e_i``; shape ``(3, 3)`` or ``(n, 3, 3)``."""
+        """Plate joints ``Q_i = P + R_B e_i`` (1.4); shape ``(3, 3)`` or ``(n, 3, 3)``."""
         pb, single = _as_batch(p, "p")
         out = pb[:, None, :] + self.rb * _E[None, :, :]
         return out[0] if single else out
 
-    # ------------------------------------------------------------------ inverse kinematics (3.2)
+    # ------------------------------------------------------------------ inverse kinematics (2.2)-(2.5), thesis §3.2
     def ik(self, p) -> np.ndarray:
-        """Inverse kinematics: plate position ``P`` -> motor angles ``theta`` (closed form, 3.2).
+        """Inverse kinematics: plate position ``P`` -> motor angles ``theta`` (closed form, course §2.1).
 
-        In the frame of arm ``i`` (rotated by ``-phi_i``) the plate position is ``(x, y, z)`` and,
-        with ``d = R_A - R_B - x``, the closure becomes ``a cos(theta) + b sin(theta) = K`` with
-        ``a = 2 L_A d``, ``b = 2 L_A z`` and ``K = L_B^2 - L_A^2 - d^2 - y^2 - z^2``; hence
-        ``theta = atan2(b, a) +- acos(K / sqrt(a^2 + b^2))``, of which the working mode (larger
-        ``cos theta``) is taken.
+        In the frame of arm ``i`` (rotated by ``-phi_i``, (2.2)) the plate position is ``(x, y, z)`` and the
+        closure becomes ``kappa_1 cos(theta) + kappa_2 sin(theta) = kappa_3`` (2.4) with
+        ``kappa_1 = 2 L_A (R_A - R_B - x)``, ``kappa_2 = 2 L_A z`` and
+        ``kappa_3 = L_B^2 - L_A^2 - (R_A - R_B - x)^2 - y^2 - z^2``; hence
+        ``theta = atan2(kappa_2, kappa_1) +- acos(kappa_3 / sqrt(kappa_1^2 + kappa_2^2))`` (2.5), thesis
+        (3.1)-(3.4), of which the working mode (larger ``cos theta``) is taken.
 
         Parameters
         ----------
@@ -262,13 +265,13 @@ class DeltaRobot:
             good[np.flatnonzero(good)] = same
         return good[0] if single else good
 
-    # ------------------------------------------------------------------ forward kinematics (3.3)
+    # ------------------------------------------------------------------ forward kinematics (2.6), thesis (3.5)
     def fk(self, theta) -> np.ndarray:
-        """Forward kinematics: motor angles -> plate position (intersection of three spheres, 3.3).
+        """Forward kinematics: motor angles -> plate position (intersection of three spheres, course §2.1).
 
         Each leg confines the plate centre to a sphere of radius ``L_B`` about
-        ``C_i = E_i - R_B e_i``; of the two intersections of the three spheres the lower one is
-        the assembly mode of a Delta robot.
+        ``S_i = E_i - R_B e_i`` (2.6), thesis (3.5); of the two intersections of the three spheres the lower
+        one is the assembly mode of a Delta robot.
 
         Parameters
         ----------
@@ -305,12 +308,14 @@ class DeltaRobot:
             raise UnreachableError(f"no assembly for theta {th[row].tolist()}: the three spheres do not intersect")
         return p[0] if single else p
 
-    # ------------------------------------------------------------------ Jacobian (3.4)
+    # ------------------------------------------------------------------ Jacobian (2.7)-(2.9), thesis §3.3
     def constraint_matrices(self, theta) -> tuple[np.ndarray, np.ndarray]:
-        """Codourey's ``A`` and ``B`` with ``A Pdot = B thetadot`` (3.4).
+        """Codourey's ``A`` and ``B`` with ``A Pdot = B thetadot``, (2.8), thesis (3.20).
 
-        Row ``i`` of ``A`` is ``s_i^T = (P_i - E_i)^T``; ``B = diag(s_i^T b_i)`` with
-        ``b_i = dE_i/dtheta_i``. ``det A = 0`` is a parallel singularity, ``B_ii = 0`` a serial one.
+        Row ``i`` of ``A`` is ``(Q_i - E_i)^T``, the forearm as a vector (the thesis' ``s_i``);
+        ``B = diag((Q_i - E_i)^T v_i)`` with the elbow's velocity per unit motor speed
+        ``v_i = dE_i/dtheta_i`` (2.7) (the thesis' ``b_i``). ``det A = 0`` is a parallel singularity,
+        ``B_ii = 0`` a serial one.
 
         Returns
         -------
@@ -327,7 +332,7 @@ class DeltaRobot:
         return (a[0], b[0]) if single else (a, b)
 
     def _db(self, th: np.ndarray) -> np.ndarray:
-        """``b_i = dE_i/dtheta_i`` for a batch, shape (n, 3, 3)."""
+        """``v_i = dE_i/dtheta_i`` (2.7) for a batch, shape (n, 3, 3)."""
         out = (-self.la * np.sin(th))[:, :, None] * _E[None]
         out[:, :, 2] = -self.la * np.cos(th)
         return out
@@ -339,7 +344,7 @@ class DeltaRobot:
         return out
 
     def jacobian(self, theta) -> np.ndarray:
-        """Jacobian ``J = A^{-1} B`` with ``Pdot = J thetadot`` (3.4).
+        """Jacobian ``J = A^{-1} B`` with ``Pdot = J thetadot``, (2.9), thesis (3.21).
 
         Parameters
         ----------
@@ -368,8 +373,8 @@ class DeltaRobot:
         (``Jdot @ thetadot``, so that ``Pddot = J thetaddot + Jdot thetadot``) and ``Jdot``
         (the full time derivative of ``J``). Shapes carry a leading batch axis when the input
         does. The formulas follow from differentiating ``A Pdot = B thetadot`` once more:
-        ``(Jdot thetadot)_i`` solves ``A x = w`` with
-        ``w_i = -|sdot_i|^2 + thetadot_i^2 s_i . d^2E_i/dtheta_i^2``.
+        ``Jdot thetadot`` solves ``A x = w`` with
+        ``w_i = -|d(Q_i - E_i)/dt|^2 + thetadot_i^2 (Q_i - E_i) . d^2E_i/dtheta_i^2``.
         """
         th, single = _as_batch(theta, "theta")
         dth, _ = _as_batch(dtheta, "dtheta")
@@ -386,7 +391,7 @@ class DeltaRobot:
         jac = np.linalg.solve(s, bmat)
         pdot = np.einsum("nij,nj->ni", jac, dth)
         sdot = pdot[:, None, :] - bv * dth[:, :, None]
-        # Adot rows = sdot_i ; Bdot_ii = sdot_i.b_i + s_i.bb_i thetadot_i
+        # s = Q - E (rows of A), bv = v = dE/dtheta: Adot rows = sdot_i ; Bdot_ii = sdot_i.v_i + s_i.bb_i thetadot_i
         bdot = np.zeros_like(s)
         bdot[:, idx, idx] = np.einsum("nij,nij->ni", sdot, bv) + np.einsum("nij,nij->ni", s, bb) * dth
         jdot = np.linalg.solve(s, bdot - np.einsum("nij,njk->nik", sdot, jac))
@@ -397,7 +402,7 @@ class DeltaRobot:
             out = {k: v[0] for k, v in out.items()}
         return out
 
-    # ------------------------------------------------------------------ singularities (3.4)
+    # ------------------------------------------------------------------ singularities (course §2.2)
     def singularity_measures(self, theta) -> dict:
         """Measures of closeness to a singularity at ``theta``.
 

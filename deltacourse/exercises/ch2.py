@@ -48,7 +48,7 @@ def check_ik(ik, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResul
             legs = [i + 1 for i in range(3) if abs(_wrap(a[i] - other[i])) < 1e-6 and abs(_wrap(a[i] - e[i])) > 1e-6]
             if legs:
                 return (
-                    f"for leg(s) {legs} you took the other root of a cos(theta) + b sin(theta) = K; the "
+                    f"for leg(s) {legs} you took the other root of k1 cos(theta) + k2 sin(theta) = k3 (2.4); the "
                     "working mode is the one with the larger cos(theta) (the elbow farther out)."
                 )
             return None
@@ -125,7 +125,7 @@ def check_fk(fk, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResul
                 ),
                 lambda a: "the plate hangs below the base (z < 0)." if a[2] > 0 else None,
                 lambda a: (
-                    "the spheres are centred at J_i - R_B e_i: did you forget to shift the elbows by R_B?"
+                    "the spheres are centred at S_i = E_i - R_B e_i (2.6): did you forget to shift the elbows by R_B?"
                     if abs(np.hypot(a[0], a[1]) - np.hypot(e[0], e[1])) > 1e-6 and abs(a[2] - e[2]) > 1e-3
                     else None
                 ),
