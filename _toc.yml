@@ -30,6 +30,7 @@ parts:
           - file: notebooks/04_4_comparison
           - file: notebooks/04_5_constraints_and_robot
           - file: notebooks/04_6_trees_and_configuration_space
+          - file: notebooks/04_7_rrt_star
       - file: notebooks/05_trajectory_optimization
         sections:
           - file: notebooks/05_1_path_dynamics

@@ -261,9 +261,9 @@ def _gain_matrix(k, name: str) -> np.ndarray:
 def gains(omega_n: float, zeta: float = 1.0) -> tuple[float, float]:
     """Gains ``(K_p, K_d) = (omega_n², 2 zeta omega_n)`` of the error equation ``eddot + K_d edot + K_p e = 0``.
 
-    Its characteristic polynomial ``lambda² + 2 zeta omega_n lambda + omega_n²`` has the natural
-    frequency ``omega_n`` (rad/s) and the damping ratio ``zeta``; ``zeta = 1`` is critical damping, the
-    fastest decay without overshoot (Lynch and Park §11.2.2).
+    Its characteristic roots ``-zeta omega_n +- omega_n sqrt(zeta² - 1)`` are set by the natural frequency
+    ``omega_n`` (rad/s) and the damping ratio ``zeta``; ``zeta = 1`` is critical damping, the fastest decay
+    without overshoot (Lynch and Park §11.2.2).
 
     Examples
     --------

@@ -13,7 +13,10 @@ torque limits, built once from the robot and the path; the phase-plane method, b
 programs, DMOC along the path, SPPTO's certificate and the exercises' reference answers all read
 them from here. Each equation is one function below; the class only binds them to one grid.
 
-In the code ``m, c, g`` stand for ``mu, nu, gamma`` and ``x`` for ``sdot²``.
+In the code ``m, c, g`` stand for ``mu, nu, gamma`` (in kg m, kg and N m) and ``x`` for ``sdot²`` (the book's ``b``);
+the bounds are lines in ``x``, ``beta_i = aU_i + b_i x`` with the slope ``b_i = -nu_i / mu_i`` (the book's
+``sigma_i``) and the intercepts ``aU_i``, ``aL_i`` (the book's ``beta_i^0``, ``alpha_i^0``). The path's length is
+``ell`` (the thesis' ``s_f``).
 
 Examples
 --------

@@ -67,7 +67,7 @@ def check_vlc_point(vlc_point, *, seed: int = 0, raise_on_failure: bool = False)
     Check passed: by_bisection agrees with the reference on all 24 hidden cases ...
     >>> print(check_vlc_point(lambda m, c, g, tau_max: by_bisection(m, c, g, tau_max) ** 2))
     ... # doctest: +ELLIPSIS +NORMALIZE_WHITESPACE
-    Not yet: 24 of 24 hidden cases are wrong. The first: for input m = [...] kg m, c = [...] kg m,
+    Not yet: 24 of 24 hidden cases are wrong. The first: for input m = [...] kg m, c = [...] kg,
     g = [...] N m, tau_max = ... N m, expected sdot_max = ... m/s, got ... Hint: this is sdot_max²
     (x in the text); the check wants sdot_max in m/s.
     """
@@ -83,7 +83,7 @@ def check_vlc_point(vlc_point, *, seed: int = 0, raise_on_failure: bool = False)
         ref = _vlc_reference(m, c, g, tau)
         if not (np.isfinite(ref) and ref > 0):
             continue
-        label = f"m = {_fmt(m)} kg m, c = {_fmt(c)} kg m, g = {_fmt(g)} N m, tau_max = {tau!r} N m"
+        label = f"m = {_fmt(m)} kg m, c = {_fmt(c)} kg, g = {_fmt(g)} N m, tau_max = {tau!r} N m"
         cases.append(_Case((m, c, g, tau), label, ref))
 
     def no_swap(m, c, g, tau):  # the mistake of ignoring the sign of m_i
@@ -512,7 +512,7 @@ def _feasible_cases(seed: int) -> list:
                 continue
         ok, why = _feasible_reference(m, c, g, ds, tau, b)
         label = (
-            f"m = {_fmt(m)} kg m, c = {_fmt(c)} kg m, g = {_fmt(g)} N m (rows: start and end of the interval), "
+            f"m = {_fmt(m)} kg m, c = {_fmt(c)} kg, g = {_fmt(g)} N m (rows: start and end of the interval), "
             f"ds = {ds!r} m, tau_max = {tau!r} N m, b = {_fmt(b)} m²/s²"
         )
         cases.append(_Case((m, c, g, ds, tau, b), label, ok, extra=why))

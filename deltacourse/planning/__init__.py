@@ -1,4 +1,4 @@
-"""Path planning in the plane of the travelling plate (thesis ch. 4, App. A.2).
+"""Path planning in the plane of the travelling plate (course chapter 4; thesis ch. 4, App. A.2).
 
 The Delta robot's plate moves at a fixed height, so planning happens in 2-D:
 find a collision-free polyline from ``start`` to ``goal`` in the workspace box
@@ -9,9 +9,9 @@ rounded rectangle); bounds are not inflated.
 
 Five planners share one result type, :class:`PlanResult` (``converged``, ``message``):
 
-* :func:`prm` -- probabilistic roadmap, learning + query phase (App. A.2.1),
+* :func:`prm` -- probabilistic roadmap, learning + query phase (course §4.2; thesis App. A.2.1),
   optionally followed by :func:`smooth_path`;
-* :func:`ga` -- genetic algorithm on via points with fitness (4.1) (App. A.2.2);
+* :func:`ga` -- genetic algorithm on via points with the fitness (4.1) (course §4.3; thesis App. A.2.2);
 * :func:`rrt` and :func:`rrt_star` -- trees grown from the start, the rapidly-exploring random
   tree and its asymptotically optimal variant RRT* (not in the thesis);
 * :func:`shortest_path` -- the exact optimum from a visibility / tangent graph,

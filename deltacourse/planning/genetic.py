@@ -1,4 +1,4 @@
-"""The genetic algorithm on via points (Algorithm 3, App. A.2.2; fitness (4.1)).
+"""The genetic algorithm on via points (course §4.3, fitness (4.1); thesis Algorithm 3, App. A.2.2, fitness (4.1)).
 
 :func:`ga` runs one step per function: the feasible initial population (:func:`_initial_population`,
 4.2.1), the fitness (:func:`_evaluate`), the ranking (:meth:`_Population.ranked`), tournament selection
@@ -263,7 +263,7 @@ def ga(start: ArrayLike, goal: ArrayLike, obstacles: Iterable[Obstacle], bounds,
        n_via: int = 4, seed: int | None = 0, clearance: float = 0.0,
        mutation_scale: tuple[float, float] = (0.1, 0.005), tournament: int = 2, straighten: bool = True,
        init_batches: int = 40) -> PlanResult:  # fmt: skip
-    """Plan with a genetic algorithm (Algorithm 3, App. A.2.2; parameters of Tables 4.1 / 4.4).
+    """Plan with a genetic algorithm (course §4.3; thesis Algorithm 3, App. A.2.2; parameters of Tables 4.1 / 4.4).
 
     * **Chromosome** = a path start -> ``n_via`` via points -> goal; each
       **gene** is one via point (x, y), real-valued ("decimal") coding.

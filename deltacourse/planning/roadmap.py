@@ -1,4 +1,4 @@
-"""Probabilistic roadmap (App. A.2.1) and the smoothing of its routes.
+"""Probabilistic roadmap (course §4.2; thesis App. A.2.1) and the smoothing of its routes.
 
 * learning phase (Algorithm 1): :func:`sample_free` draws collision-free nodes,
   :meth:`Roadmap.from_nodes` links each to its k nearest neighbours, :func:`build_roadmap` does both;

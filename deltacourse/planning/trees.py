@@ -1,4 +1,4 @@
-"""Tree planners: the rapidly-exploring random tree (RRT) and its asymptotically optimal variant RRT*.
+"""Tree planners: the rapidly-exploring random tree (RRT) and its asymptotically optimal variant RRT* (course §§4.6-4.7).
 
 Neither is in the thesis; they are the other family of sampling-based planners beside the PRM.
 A tree grows from the start, one random sample at a time:
@@ -10,7 +10,7 @@ A tree grows from the start, one random sample at a time:
 * :func:`_extend` adds the new node if the segment to it is free (LaValle 1998, 2006); the segments
   are checked by the scene's :class:`~.geometry._SceneCheck`, built once per run;
 * RRT* (Karaman & Frazzoli 2011) takes the nodes within the shrinking radius
-  ``r_n = min(gamma (log n / n)^(1/2), eta)`` of the new node (:func:`_radius`), joins the new node to the
+  ``r = min(r_0 (log n / n)^(1/2), eta)`` of the new node, (4.3) of the course (:func:`_radius`), joins the new node to the
   one of them that gives it the shortest route from the start (:func:`_choose_parent`), and hands every
   neighbour a shorter route through the new node where there is one (:func:`_rewire_mask`,
   :func:`_rewire`); the steered segment and the segments to all neighbours are checked in one batch;
@@ -177,13 +177,13 @@ def _extend(tree: _Growing, x: np.ndarray, free: _FreeCheck, step: float) -> int
     return tree.add(x_new, near, tree.cost[near] + min(dist, step))
 
 
-def _radius(n: int, gamma: float, step: float) -> float:
-    """RRT*'s neighbourhood radius ``r_n = min(gamma (log n / n)^(1/2), eta)`` for a tree of ``n`` nodes.
+def _radius(n: int, r0: float, step: float) -> float:
+    """RRT*'s neighbourhood radius ``r = min(r_0 (log n / n)^(1/2), eta)`` (4.3) for a tree of ``n`` nodes.
 
     >>> round(_radius(1000, 0.3, 0.05), 5)
     0.02493
     """
-    return min(gamma * math.sqrt(math.log(n) / n), step)
+    return min(r0 * math.sqrt(math.log(n) / n), step)
 
 
 def _choose_parent(tree: _Growing, near: np.ndarray, dist: np.ndarray, free: np.ndarray) -> tuple[int, float]:
@@ -320,7 +320,7 @@ def rrt(
     )
 
 
-def _star_step(tree: _Growing, x: np.ndarray, free: _FreeCheck, step: float, gamma: float) -> tuple[int | None, int]:
+def _star_step(tree: _Growing, x: np.ndarray, free: _FreeCheck, step: float, r0: float) -> tuple[int | None, int]:
     """One sample of RRT*: steer, choose the parent among the neighbours, rewire them.
 
     The steered segment (nearest node -> new point) and the segments from the new point to its
@@ -332,7 +332,7 @@ def _star_step(tree: _Growing, x: np.ndarray, free: _FreeCheck, step: float, gam
         return None, 0
     x_new = _steer(tree.nodes[nearest], x, step)
     d_new = tree.distances(x_new)
-    near = np.flatnonzero(d_new <= _radius(tree.n + 1, gamma, step))
+    near = np.flatnonzero(d_new <= _radius(tree.n + 1, r0, step))
     near = near if nearest in near else np.append(near, nearest)
     a, b = np.empty((1 + len(near), 2)), np.empty((1 + len(near), 2))
     a[0], b[0] = tree.nodes[nearest], x_new  # the steered segment,
@@ -362,10 +362,10 @@ def rrt_star(
     """Plan with RRT* (Karaman & Frazzoli 2011): a tree that keeps shortening its routes.
 
     Every sample is steered from the nearest node by at most ``step`` (``eta``), as in :func:`rrt`. The
-    new node then looks at every node within ``r_n = min(gamma (log n / n)^(1/2), eta)`` of it, ``n``
+    new node then looks at every node within ``r = min(r_0 (log n / n)^(1/2), eta)`` of it (4.3), ``n``
     the number of nodes: it joins the visible one that gives it the shortest route from the start
     (choose-parent), and every visible neighbour whose route through the new node is shorter is hung
-    onto it (rewire), with the costs of its subtree updated. With ``gamma`` large enough (the theorem's
+    onto it (rewire), with the costs of its subtree updated. With ``r_0`` large enough (the theorem's
     threshold grows with the square root of the free area) the best path converges to the optimum as
     the number of samples grows (asymptotic optimality). The run uses the whole sample budget and
     returns the shortest route into the goal region: a node within ``step`` of the goal that sees it,
@@ -380,7 +380,7 @@ def rrt_star(
     step : float
         Largest length ``eta`` (m) of a new edge, and the cap of the radius.
     radius : float
-        The constant ``gamma`` (m) of the shrinking radius ``r_n``.
+        The constant ``r_0`` (m) of the shrinking radius ``r`` (4.3).
     max_samples : int
         Sample budget.
     seed : int or None
@@ -405,8 +405,8 @@ def rrt_star(
     True
     """
     q = Query.checked(start, goal, obstacles, bounds, clearance)
-    gamma = float(radius)
-    step, budget = _check_settings(step, max_samples, radius=(gamma, 1e-300, math.inf))
+    r0 = float(radius)
+    step, budget = _check_settings(step, max_samples, radius=(r0, 1e-300, math.inf))
     tree, free = _Growing(q.start, budget + 1), _SceneCheck(q.obstacles, q.clearance, q.bounds).free
     samples = _samples(np.random.default_rng(seed), q, 0.0)
     ends, to_goal = np.empty(0, dtype=int), np.empty(0)  # nodes that see the goal from within step, their distances
@@ -414,7 +414,7 @@ def rrt_star(
         ends, to_goal = np.array([0]), np.array([d0])
     history, checks = np.full(budget, np.inf), 1
     for k in range(budget):
-        i, n_checked = _star_step(tree, next(samples), free, step, gamma)
+        i, n_checked = _star_step(tree, next(samples), free, step, r0)
         checks += n_checked
         if i is not None and (d := _goal_links(tree, i, q.goal, free, step)) is not None:
             ends, to_goal = np.append(ends, i), np.append(to_goal, d)

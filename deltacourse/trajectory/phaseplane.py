@@ -72,7 +72,7 @@ def _largest_x(lo, hi):
 def _switching_curve(lo, hi, xcap, h):
     """The switching curve on the grid: one backward and one forward integration (§5.1.3).
 
-    *Backward*: integrate the maximal deceleration from ``(s_f, 0)``; where the curve runs into the VLC
+    *Backward*: integrate the maximal deceleration from ``(ell, 0)``; where the curve runs into the VLC
     it is continued along the VLC, and it leaves the VLC again at the next switching point on its
     left, from which it is the backward deceleration curve of that switching point (Step 2 of the
     thesis). The result ``K`` is the highest ``x = sdot²`` at each node from which the robot can
