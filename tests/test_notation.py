@@ -110,13 +110,14 @@ def test_every_row_names_symbols_and_says_what_they_mean(section, symbols, meani
     assert symbols, f"{section}: a row without a symbol"
     assert meaning, f"{section}: {symbols} without a meaning"
     for symbol in symbols:
-        assert not re.search(r"=|\\le|\\ge|<|>", symbol), f"{section}: write {symbol!r} alone, its formula in the meaning"
+        formula = re.search(r"=|\\le|\\ge|<|>", symbol)
+        assert not formula, f"{section}: write {symbol!r} alone, its formula in the meaning"
 
 
 @pytest.mark.parametrize("letter", LETTERS)
 def test_one_meaning_per_symbol(letter):
     rows: dict[str, set[str]] = {}
-    for section, symbol, (lt, name), meaning in KEYS:
+    for section, _, (lt, name), meaning in KEYS:
         if lt == letter:
             rows.setdefault(name, set()).add(f"{section}: {meaning[:60]}")
     twice = {name: sorted(where) for name, where in rows.items() if len(where) > 1}

@@ -117,10 +117,14 @@ def undefined_names(nb: dict) -> list[str]:
     return missing
 
 
+def _none_found(page: Path, find, what: str) -> None:
+    found = find(json.loads(page.read_text()))
+    assert not found, f"{page.name}: {what}: {found}"
+
+
 @pytest.mark.parametrize("page", _params(NOTEBOOKS, "displayed code"))
 def test_displayed_code_defines_what_it_uses(page):
-    missing = undefined_names(json.loads(page.read_text()))
-    assert not missing, f"{page.name}: displayed code uses names that only hidden cells define: {missing}"
+    _none_found(page, undefined_names, "displayed code uses names that only hidden cells define")
 
 
 def test_hidden_definitions_are_found():
@@ -156,8 +160,7 @@ def hand_numbers(nb: dict) -> list[str]:
 
 @pytest.mark.parametrize("page", _params(CHAPTER_PAGES, "equation numbers"))
 def test_equations_carry_the_course_numbers(page):
-    found = hand_numbers(json.loads(page.read_text()))
-    assert not found, f"{page.name}: equations numbered by hand (label them instead): {found}"
+    _none_found(page, hand_numbers, "equations numbered by hand (label them instead)")
 
 
 def test_equation_labels_are_unique_and_referred_to_correctly():
@@ -261,7 +264,7 @@ def test_equation_numbers_run_without_gaps(chapter):
     for page in _chapters()[chapter]:
         soup = BeautifulSoup(_built(page).read_text(), "html.parser")
         numbers += [s.get_text() for s in soup.select("span.eqno")]
-        for ref in soup.select('a[href*="#equation-"]'):
+        for ref in soup.select('a.reference[href*="#equation-"]'):
             assert re.fullmatch(r"\(\w+\.\d+\)", ref.get_text()), f"{page.name}: an equation reference {ref}"
     expected = [f"({chapter}.{k})" for k in range(1, len(numbers) + 1)]
     assert [re.sub(r"\s|#", "", n) for n in numbers] == expected

@@ -1,4 +1,6 @@
-"""Tree planners: the rapidly-exploring random tree (RRT) and its asymptotically optimal variant RRT* (course §§4.6-4.7).
+"""Tree planners: the rapidly-exploring random tree (RRT) and its asymptotically optimal variant RRT*.
+
+The course teaches them in its sections 4.6 and 4.7.
 
 Neither is in the thesis; they are the other family of sampling-based planners beside the PRM.
 A tree grows from the start, one random sample at a time:
@@ -10,9 +12,9 @@ A tree grows from the start, one random sample at a time:
 * :func:`_extend` adds the new node if the segment to it is free (LaValle 1998, 2006); the segments
   are checked by the scene's :class:`~.geometry._SceneCheck`, built once per run;
 * RRT* (Karaman & Frazzoli 2011) takes the nodes within the shrinking radius
-  ``r = min(r_0 (log n / n)^(1/2), eta)`` of the new node, (4.3) of the course (:func:`_radius`), joins the new node to the
-  one of them that gives it the shortest route from the start (:func:`_choose_parent`), and hands every
-  neighbour a shorter route through the new node where there is one (:func:`_rewire_mask`,
+  ``r = min(r_0 (log n / n)^(1/2), eta)`` of the new node ((4.3) of the course, :func:`_radius`), joins the
+  new node to the one of them that gives it the shortest route from the start (:func:`_choose_parent`),
+  and hands every neighbour a shorter route through the new node where there is one (:func:`_rewire_mask`,
   :func:`_rewire`); the steered segment and the segments to all neighbours are checked in one batch;
 * the goal is joined exactly, from a node within ``eta`` of it that sees it (:func:`_goal_links`).
 
