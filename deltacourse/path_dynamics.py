@@ -20,7 +20,10 @@ multibody model of :mod:`deltacourse.physics`), gives them through ``dynamics=``
 (:func:`coefficients_from_inverse_dynamics`), and every timing method built on :class:`PathDynamics` then
 plans with that model.
 
-In the code ``m, c, g`` stand for ``mu, nu, gamma`` and ``x`` for ``sdot²``.
+In the code ``m, c, g`` stand for ``mu, nu, gamma`` (in kg m, kg and N m) and ``x`` for ``sdot²`` (the book's ``b``);
+the bounds are lines in ``x``, ``beta_i = aU_i + b_i x`` with the slope ``b_i = -nu_i / mu_i`` (the book's
+``sigma_i``) and the intercepts ``aU_i``, ``aL_i`` (the book's ``beta_i^0``, ``alpha_i^0``). The path's length is
+``ell`` (the thesis' ``s_f``).
 
 Examples
 --------
