@@ -262,6 +262,8 @@ class PathDynamics:
         The torque limits.
     path : JointPath or None
         The joint path (None when built from its values alone).
+    robot : DeltaRobot or None
+        The robot whose dynamics these are (None when built directly from the coefficients).
     """
 
     s: np.ndarray
@@ -274,6 +276,7 @@ class PathDynamics:
     tau_min: np.ndarray
     tau_max: np.ndarray
     path: JointPath | None = None
+    robot: DeltaRobot | None = None
 
     @classmethod
     def on(cls, robot: DeltaRobot, path, s, tau_max=None, hold: bool = True) -> PathDynamics:
@@ -290,7 +293,7 @@ class PathDynamics:
     @classmethod
     def from_values(cls, robot: DeltaRobot, s, q, dq, ddq, limits, hold: bool = True, path=None) -> PathDynamics:
         """The dynamics from the joint path's values ``f, f', f''`` at the nodes and ``limits = (tau_min, tau_max)``."""
-        pd = cls(s, q, dq, ddq, *path_coefficients(robot, q, dq, ddq), *limits, path=path)
+        pd = cls(s, q, dq, ddq, *path_coefficients(robot, q, dq, ddq), *limits, path=path, robot=robot)
         if hold:
             pd.check_holding()
         return pd

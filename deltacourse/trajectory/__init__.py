@@ -19,10 +19,14 @@ Methods (all return a :class:`Trajectory`):
   :func:`select_reference_joint` (criterion 5.44);
 * :func:`dmoc` -- discrete mechanics and optimal control (§5.3) along the path;
 * :func:`convex_topp` -- the phase plane's discrete problem as a convex program in ``(sdot², sddot)``
-  (Verscheure et al. 2009), solved by IPOPT.
+  (Verscheure et al. 2009), solved by IPOPT;
+* :func:`time_optimal` -- that program with the torque limits imposed between the nodes too, where the
+  motion needs it: the fastest timing whose torques hold along the whole motion.
 
 :func:`evaluate_dense` re-evaluates any trajectory between its nodes, assuming a constant
-pseudo-acceleration per interval, and measures how far the torques overshoot their limits there.
+pseudo-acceleration per interval, and measures how far the torques overshoot their limits there; every
+:class:`Trajectory` states that figure as ``peak_torque_ratio``. The methods that check the limits at the
+nodes only exceed them in between (by about 5 % on the thesis' spiral); ``time_optimal`` does not.
 
 All of them read the path dynamics from one place, :class:`deltacourse.path_dynamics.PathDynamics`.
 The modules:
@@ -34,6 +38,7 @@ The modules:
 ``dynprog_joint``  :func:`dp_joint`, :func:`select_reference_joint`
 ``dmoc_path``      :func:`dmoc`: the robot's DMOC along the path (on :mod:`deltacourse.dmoc`)
 ``convex``         :func:`convex_topp`: the time-optimal timing as a convex program
+``optimal``        :func:`time_optimal`: the convex program with the limits between the nodes
 ``dense``          :func:`evaluate_dense`
 =================  ====================================================================
 
@@ -62,6 +67,7 @@ from .dense import evaluate_dense
 from .dmoc_path import dmoc
 from .dynprog import dp_path
 from .dynprog_joint import dp_joint, select_reference_joint
+from .optimal import time_optimal
 from .phaseplane import phase_plane
 from .result import Trajectory
 
@@ -76,5 +82,6 @@ __all__ = [
     "select_reference_joint",
     "dmoc",
     "convex_topp",
+    "time_optimal",
     "evaluate_dense",
 ]

@@ -38,6 +38,16 @@ _IPOPT = {
     "ipopt.constr_viol_tol": 1e-10,
     "ipopt.max_iter": 500,
 }
+#: ... and for a re-solve from a previous solution and its multipliers (IPOPT's warm start)
+_WARM = {
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.mu_init": 1e-6,
+    "ipopt.warm_start_bound_push": 1e-9,
+    "ipopt.warm_start_bound_frac": 1e-9,
+    "ipopt.warm_start_slack_bound_push": 1e-9,
+    "ipopt.warm_start_slack_bound_frac": 1e-9,
+    "ipopt.warm_start_mult_bound_push": 1e-9,
+}
 
 
 def _initial_guess(pd: PathDynamics) -> np.ndarray:
@@ -53,63 +63,136 @@ def _initial_guess(pd: PathDynamics) -> np.ndarray:
     return np.maximum(0.25 * cap * np.sin(np.pi * s / s[-1]), 1e-6 * top)
 
 
-def _program(pd: PathDynamics):
-    """The convex program on the grid of ``pd``: variables, objective, linear constraints and their bounds.
+def _scales(pd: PathDynamics) -> tuple[np.ndarray, float, float, float]:
+    """The guess of ``b`` and the scales ``(b_ref, a_ref, t_ref)`` of the program's unknowns and objective.
 
-    The unknowns are ``z = (b_1, ..., b_{n-1}, a_0, ..., a_{n-1})``; ``b_0 = b_n = 0`` are constants,
-    so that ``sqrt`` is never differentiated at zero. ``b`` is scaled by ``b_ref``, ``a`` by
-    ``b_ref / (2 Δs)`` (then both are of order one), every torque by its limit and the time by the
-    time of the guess. The constraints are ``lbg <= A z <= ubg`` with a constant sparse matrix ``A``
-    (rows: the ``n`` relations (5.29), then the ``6 n`` torque limits, joint by joint, at the start
-    and the end of every interval); only the objective is nonlinear.
+    ``b`` is scaled by ``b_ref`` (the guess' peak), ``a`` by ``b_ref / (2 Δs)`` (then both are of order
+    one) and the time by the time of the guess.
     """
-    s = pd.s
-    n = len(s) - 1
-    ds = np.diff(s)
+    ds = np.diff(pd.s)
     b0 = _initial_guess(pd)
     b_ref = float(np.max(b0))
     a_ref = b_ref / (2.0 * float(np.min(ds)))
     t_ref = float(np.sum(2.0 * ds / (np.sqrt(b0[:-1]) + np.sqrt(b0[1:]))))
+    return b0, b_ref, a_ref, t_ref
+
+
+def _kinematic_rows(ds: np.ndarray, b_ref: float, a_ref: float):
+    """The ``n`` relations (5.29), ``(b_{k+1} - b_k - 2 Δs_k a_k) / b_ref = 0``, as COO triplets ``(rows, cols, vals)``.
+
+    The unknowns are ``z = (b_1, ..., b_{n-1}, a_0, ..., a_{n-1})``, scaled; ``b_0 = b_n = 0`` are constants
+    and have no column.
+    """
+    n = len(ds)
     k = np.arange(n)
     col_b = np.concatenate([[-1], np.arange(n - 1), [-1]])  # column of b_k, -1: the constant zero
-    col_a = n - 1 + k
-    rows, cols, vals = [], [], []
+    rows = np.concatenate([k, k, k])
+    cols = np.concatenate([col_b[k + 1], col_b[k], n - 1 + k])
+    vals = np.concatenate([np.ones(n), -np.ones(n), -2.0 * ds * a_ref / b_ref])
+    keep = cols >= 0
+    return rows[keep], cols[keep], vals[keep]
 
-    def put(r, c, v):
-        keep = c >= 0
-        rows.append(r[keep])
-        cols.append(c[keep])
-        vals.append(np.broadcast_to(v, r.shape)[keep])
 
-    put(k, col_b[k + 1], 1.0)  # (b_{k+1} - b_k - 2 Δs_k a_k) / b_ref = 0   (5.29)
-    put(k, col_b[k], -1.0)
-    put(k, col_a, -2.0 * ds * a_ref / b_ref)
-    lbg, ubg = [np.zeros(n)], [np.zeros(n)]
-    m, c, g = pd.mu, pd.nu, pd.gamma
-    tmin, tmax = pd.tau_min, pd.tau_max
-    row = n
+def _torque_rows(n: int, k, w, joint, m, c, g, limits, scales: tuple[float, float]):
+    """Torque limits at points inside intervals, one row per point and joint, as COO triplets and bounds.
+
+    A point at the fraction ``w`` of interval ``k`` has ``b = (1 - w) b_k + w b_{k+1}`` (``b`` is linear
+    in ``s`` when ``a_k`` is constant, (5.29)), so joint ``i``'s torque (5.6) there,
+    ``mu_i a_k + nu_i ((1 - w) b_k + w b_{k+1}) + gamma_i``, is linear in the unknowns; ``w = 0`` and
+    ``w = 1`` are the interval's two nodes. ``m, c, g`` are ``mu_i, nu_i, gamma_i`` at the points (one
+    value per row), ``limits = (tau_min, tau_max)`` (3,) each; every row is divided by its ``tau_max_i``.
+    Returns ``(rows, cols, vals), lbg, ubg``.
+    """
+    b_ref, a_ref = scales
+    tmin, tmax = (np.asarray(v, dtype=float)[joint] for v in limits)
+    r = np.arange(len(k))
+    col_b = np.concatenate([[-1], np.arange(n - 1), [-1]])
+    rows = np.concatenate([r, r, r])
+    cols = np.concatenate([n - 1 + k, col_b[k], col_b[k + 1]])
+    vals = np.concatenate([m * a_ref / tmax, (1.0 - w) * c * b_ref / tmax, w * c * b_ref / tmax])
+    keep = (cols >= 0) & (vals != 0.0)
+    return (rows[keep], cols[keep], vals[keep]), (tmin - g) / tmax, (tmax - g) / tmax
+
+
+def _node_points(pd: PathDynamics):
+    """Both nodes of every interval as points of :func:`_torque_rows`, joint by joint: ``k, w, joint, m, c, g``."""
+    n = len(pd.s) - 1
+    k = np.arange(n)
+    ks, ws, js, nodes = [], [], [], []
     for i in range(3):  # joint i at the start (node k) and at the end (node k + 1) of interval k
-        for node in (k, k + 1):
-            r = row + k
-            put(r, col_a, m[node, i] * a_ref / tmax[i])
-            put(r, col_b[node], c[node, i] * b_ref / tmax[i])
-            lbg.append((tmin[i] - g[node, i]) / tmax[i])
-            ubg.append((tmax[i] - g[node, i]) / tmax[i])
-            row += n
-    rows, cols, vals = (np.concatenate(x) for x in (rows, cols, vals))
-    csc = sparse.csc_matrix((vals, (rows, cols)), shape=(row, 2 * n - 1))
-    csc.sort_indices()
-    A = ca.DM(ca.Sparsity(row, 2 * n - 1, csc.indptr.tolist(), csc.indices.tolist()), csc.data)
+        for w, node in ((0.0, k), (1.0, k + 1)):
+            ks.append(k)
+            ws.append(np.full(n, w))
+            js.append(np.full(n, i))
+            nodes.append(node)
+    k, w, joint, node = (np.concatenate(x) for x in (ks, ws, js, nodes))
+    return k, w, joint, pd.mu[node, joint], pd.nu[node, joint], pd.gamma[node, joint]
 
-    zs = ca.SX.sym("z", n - 1)
+
+def _matrix(blocks, shape) -> ca.DM:
+    """Stacked COO blocks ``(rows, cols, vals)`` (each block's rows counted from zero) as a sparse CasADi matrix."""
+    rows, cols, vals, top = [], [], [], 0
+    for r, c, v, height in blocks:
+        rows.append(r + top)
+        cols.append(c)
+        vals.append(v)
+        top += height
+    csc = sparse.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(top, shape))
+    csc.sort_indices()
+    return ca.DM(ca.Sparsity(top, shape, csc.indptr.tolist(), csc.indices.tolist()), csc.data)
+
+
+def _time_objective(ds: np.ndarray, b_ref: float, t_ref: float) -> ca.Function:
+    """The traversal time (5.30) of the scaled ``b_1 ... b_{n-1}``, divided by ``t_ref`` (``b_0 = b_n = 0``)."""
+    zs = ca.SX.sym("z", len(ds) - 1)
     root = ca.sqrt(b_ref * ca.vertcat(0.0, zs, 0.0))
-    time = ca.Function("time", [zs], [ca.sum1(2.0 * ds / (root[:-1] + root[1:])) / t_ref])  # (5.30)
-    z = ca.MX.sym("z", 2 * n - 1)
-    nlp = {"x": z, "f": time(z[: n - 1]), "g": ca.mtimes(A, z)}
-    z0 = np.concatenate([b0[1:-1] / b_ref, np.diff(b0) / (2.0 * ds) / a_ref])
+    return ca.Function("time", [zs], [ca.sum1(2.0 * ds / (root[:-1] + root[1:])) / t_ref])  # (5.30)
+
+
+def _solve(name: str, objective: ca.Function, A: ca.DM, bounds, z0: np.ndarray, warm: dict | None = None):
+    """IPOPT on ``min objective(z[:n-1])`` s.t. ``lbg <= A z <= ubg``, ``b >= 0``: ``(z, multipliers, stats)``.
+
+    ``bounds = (lbg, ubg)``; the first ``n - 1`` unknowns are the ``b`` (bounded below by 0), the rest the
+    ``a``. ``warm``: the multipliers ``lam_g``, ``lam_x`` of a previous solution, to start IPOPT from
+    them (with a small barrier parameter, :data:`_WARM`); ``multipliers`` are this solution's.
+    """
+    nz = A.size2()
+    n = (nz + 1) // 2
+    z = ca.MX.sym("z", nz)
+    opts = _IPOPT if warm is None else {**_IPOPT, **_WARM}
+    solver = ca.nlpsol(name, "ipopt", {"x": z, "f": objective(z[: n - 1]), "g": ca.mtimes(A, z)}, opts)
     lbz = np.concatenate([np.zeros(n - 1), np.full(n, -np.inf)])
-    ubz = np.full(2 * n - 1, np.inf)
-    return nlp, z0, (lbz, ubz, np.concatenate(lbg), np.concatenate(ubg)), (b_ref, a_ref, t_ref)
+    start = {} if warm is None else {"lam_g0": warm["lam_g"], "lam_x0": warm["lam_x"]}
+    sol = solver(x0=z0, lbx=lbz, ubx=np.full(nz, np.inf), lbg=bounds[0], ubg=bounds[1], **start)
+    multipliers = {"lam_g": np.asarray(sol["lam_g"], dtype=float).ravel(), "lam_x": np.asarray(sol["lam_x"]).ravel()}
+    return np.asarray(sol["x"], dtype=float).ravel(), multipliers, solver.stats()
+
+
+def _unscale(z: np.ndarray, b_ref: float, a_ref: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(b, a)`` at the nodes and per interval from the scaled unknowns, ``b_0 = b_n = 0``, ``b >= 0``."""
+    n = (len(z) + 1) // 2
+    return np.concatenate([[0.0], np.maximum(b_ref * z[: n - 1], 0.0), [0.0]]), a_ref * z[n - 1 :]
+
+
+def _program(pd: PathDynamics):
+    """The convex program on the grid of ``pd``: its objective, constraint matrix, bounds, start and scales.
+
+    The unknowns are ``z = (b_1, ..., b_{n-1}, a_0, ..., a_{n-1})``; ``b_0 = b_n = 0`` are constants,
+    so that ``sqrt`` is never differentiated at zero. Scales: :func:`_scales`. The constraints are
+    ``lbg <= A z <= ubg`` with a constant sparse matrix ``A`` (rows: the ``n`` relations (5.29), then the
+    ``6 n`` torque limits, joint by joint, at the start and the end of every interval); only the
+    objective is nonlinear.
+    """
+    s = pd.s
+    n = len(s) - 1
+    ds = np.diff(s)
+    b0, b_ref, a_ref, t_ref = _scales(pd)
+    kin = _kinematic_rows(ds, b_ref, a_ref)
+    (tr, lb, ub) = _torque_rows(n, *_node_points(pd), (pd.tau_min, pd.tau_max), (b_ref, a_ref))
+    A = _matrix([(*kin, n), (*tr, len(lb))], 2 * n - 1)
+    bounds = (np.concatenate([np.zeros(n), lb]), np.concatenate([np.zeros(n), ub]))
+    z0 = np.concatenate([b0[1:-1] / b_ref, np.diff(b0) / (2.0 * ds) / a_ref])
+    return _time_objective(ds, b_ref, t_ref), A, bounds, z0, (b_ref, a_ref)
 
 
 def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajectory:
@@ -169,13 +252,9 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
     if np.min(xmax[1:-1]) <= 0.0:
         k = int(np.argmin(xmax[1:-1])) + 1
         raise ValueError(f"the path cannot be traversed: the velocity limit curve touches zero at s = {pd.s[k]:.4f} m")
-    nlp, z0, (lbz, ubz, lbg, ubg), (b_ref, a_ref, _) = _program(pd)
-    solver = ca.nlpsol("convex_topp", "ipopt", nlp, _IPOPT)
-    sol = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=lbg, ubg=ubg)
-    stats = solver.stats()
-    z = np.asarray(sol["x"], dtype=float).ravel()
-    b = np.concatenate([[0.0], np.maximum(b_ref * z[: n - 1], 0.0), [0.0]])
-    a = a_ref * z[n - 1 :]
+    objective, A, bounds, z0, (b_ref, a_ref) = _program(pd)
+    z, _, stats = _solve("convex_topp", objective, A, bounds, z0)
+    b, a = _unscale(z, b_ref, a_ref)
     status = str(stats.get("return_status", ""))
     converged = bool(stats.get("success", False))
     info = {"b": b, "a": a, "iterations": int(stats.get("iter_count", -1)), "return_status": status}

@@ -125,6 +125,19 @@ def _switching_curve(lo, hi, xcap, h):
     return np.array(x), np.array(u), np.array(decel), np.array(K), worst
 
 
+def sweep(pd: PathDynamics):
+    """The phase plane's two sweeps on the grid of ``pd``: ``(x, u, decelerating, K, slack)``.
+
+    ``x = sdot²`` at the nodes, the constant ``u = sddot`` of every interval (5.29), which intervals
+    brake along a backward curve, the envelope ``K`` of the braking curves and the largest slack a step
+    needed by rounding (see :func:`_switching_curve`). :func:`phase_plane` turns it into a Trajectory;
+    :func:`~deltacourse.trajectory.time_optimal` starts from it.
+    """
+    h = np.diff(pd.s)
+    lo, hi = _interval_lines(*pd.lines, pd.zero_inertia_cap, h)
+    return _switching_curve(lo, hi, pd.zero_inertia_cap, h)
+
+
 def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajectory:
     """Time-optimal timing by the phase-plane method (Bobrow; Shin and McKay; thesis §5.1).
 
@@ -196,9 +209,7 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     if np.min(xmax[1:-1]) <= 0.0:
         k = int(np.argmin(xmax[1:-1])) + 1
         raise ValueError(f"the path cannot be traversed: the velocity limit curve touches zero at s = {s[k]:.4f} m")
-    h = np.diff(s)
-    lo, hi = _interval_lines(*pd.lines, pd.zero_inertia_cap, h)
-    x, u, decel, K, worst = _switching_curve(lo, hi, pd.zero_inertia_cap, h)
+    x, u, decel, K, worst = sweep(pd)
     still = (x[:-1] <= 0) & (x[1:] <= 0)  # an interval that starts and ends at rest takes forever
     if np.any(still):
         k = int(np.argmax(still))

@@ -2,14 +2,31 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ..path_dynamics import PathDynamics, time_from_nodes
 from ..paths import JointPath
+from ..robot import DeltaRobot
 
-__all__ = ["Trajectory", "assemble_trajectory", "check_count"]
+__all__ = ["Trajectory", "assemble_trajectory", "check_count", "peak_points_per_interval"]
+
+#: the dense check of :attr:`Trajectory.peak_torque_ratio`: this many points per interval, and more on a
+#: coarse grid, so that the whole path has at least ``PEAK_POINTS_MIN`` (see :func:`peak_points_per_interval`)
+PEAK_POINTS_PER_INTERVAL = 10
+PEAK_POINTS_MIN = 2000
+
+
+def peak_points_per_interval(n: int) -> int:
+    """Points per interval of the dense check of ``n`` intervals: 10, and at least 2000 along the path.
+
+    >>> peak_points_per_interval(200), peak_points_per_interval(50), peak_points_per_interval(7)
+    (10, 40, 286)
+    """
+    return max(PEAK_POINTS_PER_INTERVAL, math.ceil(PEAK_POINTS_MIN / n))
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,6 +65,17 @@ class Trajectory:
         costs, ...).
     path : JointPath or None
         The joint path that was timed, ``theta = f(s)`` (what :func:`deltacourse.control.track` follows).
+    robot : DeltaRobot or None
+        The robot whose dynamics the timing obeys (it may carry a payload that ``path.robot`` does not).
+    peak_torque_ratio : float
+        The largest ``|tau_i| / tau_max_i`` of the whole motion, *between* the nodes too: the motion with
+        each interval's constant ``sddot`` (5.29), the one :func:`deltacourse.control.plan_reference`
+        plays, checked at :func:`peak_points_per_interval` points of every interval and at both its
+        ends (:func:`~deltacourse.trajectory.evaluate_dense`). Above 1 the motors cannot follow the
+        timing; the methods that check the limits at the nodes only reach 1.05 on the thesis' spiral.
+        Computed when first read. For ``dp-joint`` and ``dmoc``, whose own motion between the nodes is
+        another (a reference joint's constant acceleration, constant torques), it is their node
+        velocities played like the others.
     """
 
     total_time: float
@@ -64,11 +92,24 @@ class Trajectory:
     message: str = ""
     info: dict = field(default_factory=dict)
     path: JointPath | None = None
+    robot: DeltaRobot | None = field(default=None, repr=False)
 
     @property
     def n(self) -> int:
         """Number of intervals."""
         return len(self.s) - 1
+
+    @cached_property
+    def peak_torque_ratio(self) -> float:
+        """Largest ``|tau_i| / tau_max_i`` along the whole motion, between the nodes too (see the class)."""
+        from .dense import evaluate_dense  # the dense check builds on this module
+
+        if self.robot is None or self.path is None:
+            raise ValueError("peak_torque_ratio needs the trajectory's robot and path (made by a timing method)")
+        dense = evaluate_dense(
+            self.robot, self.path, self, per_interval=peak_points_per_interval(self.n), tau_max=self.info.get("tau_max")
+        )
+        return float(dense["overshoot"])
 
 
 def check_count(value, name: str, minimum: int) -> int:
@@ -121,4 +162,5 @@ def assemble_trajectory(
         message=message,
         info=info,
         path=pd.path,
+        robot=pd.robot,
     )
