@@ -10,10 +10,14 @@ column "cb wall" is toppra as shipped, calling the inverse dynamics once per gri
 for comparison only. ``convex-topp`` is given what ``phase_plane`` is given (the
 joint path, the robot's torque limits, n intervals) and no warm start: it builds its own guess from the
 velocity limit curve and solves the convex program with IPOPT; its wall time includes building the
-program. Ratios > 1 mean slower (in traversal time: a worse
-trajectory; in wall time: a slower computation).
+program. ``time-optimal`` gets the same and starts from the phase-plane sweep it runs itself; its wall
+time includes the sweep, the dense check between the nodes and every re-solve. Both are timed best of
+three, one after the other. Ratios > 1 mean slower (in traversal time: a worse trajectory; in wall time:
+a slower computation). "peak" is every trajectory's ``peak_torque_ratio``: the largest ``|tau| / tau_max``
+between the nodes too, from a dense check (10 points per interval, at least 2000 along the path).
 
-Targets: ``phase_plane`` at n = 1000 within 3x toppra's wall time; ``dp_path`` 200 x 200 under 1 s.
+Targets: ``phase_plane`` at n = 1000 within 3x toppra's wall time; ``dp_path`` 200 x 200 under 1 s;
+``time_optimal`` at n = 200 within 3x ``convex_topp``'s wall time, its peak at most 1.001.
 
 Run:  python benchmarks/trajectory.py [--quick]
 """
@@ -32,16 +36,20 @@ from deltacourse.trajectory import (
     dmoc,
     dp_joint,
     dp_path,
-    evaluate_dense,
     phase_plane,
     select_reference_joint,
+    time_optimal,
 )
 
 
-def timed(fn, *args, **kw):
-    t0 = time.perf_counter()
-    out = fn(*args, **kw)
-    return out, time.perf_counter() - t0
+def timed(fn, *args, repeat: int = 1, **kw):
+    """The result and the best wall time of ``repeat`` calls."""
+    walls = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn(*args, **kw)
+        walls.append(time.perf_counter() - t0)
+    return out, min(walls)
 
 
 def main(quick: bool = False) -> None:
@@ -68,7 +76,6 @@ def main(quick: bool = False) -> None:
 
         def add(method, grid, n, traj, wall, name=name, jp=jp, reference=reference, callback_wall=callback_wall):
             t_ref, w_ref, _ = reference(n)
-            dense = evaluate_dense(robot, jp, traj)
             rows.append(
                 (
                     name,
@@ -77,7 +84,7 @@ def main(quick: bool = False) -> None:
                     traj.total_time,
                     traj.total_time / t_ref,
                     float(np.max(traj.sdot)),
-                    dense["overshoot"],
+                    traj.peak_torque_ratio,
                     wall,
                     wall / w_ref,
                     t_ref,
@@ -89,10 +96,13 @@ def main(quick: bool = False) -> None:
         for n in sorted(set(pp_sizes + [n_thesis])):
             traj, wall = timed(phase_plane, robot, jp, n=n)
             add("phase-plane", f"n={n}", n, traj, wall)
-        # the convex program gets the same joint path and torque limits as the phase plane, and no warm start
+        # the convex program gets the same joint path and torque limits as the phase plane, and no warm start;
+        # time_optimal the same, and the two are timed alike (best of three, one after the other)
         for n in [200] if quick else [200, 1000]:
-            traj, wall = timed(convex_topp, robot, jp, n=n)
+            traj, wall = timed(convex_topp, robot, jp, n=n, repeat=3)
             add("convex-topp" + ("" if traj.converged else " (not converged)"), f"n={n}", n, traj, wall)
+            traj, wall = timed(time_optimal, robot, jp, n=n, repeat=3)
+            add("time-optimal" + ("" if traj.converged else " (not converged)"), f"n={n}", n, traj, wall)
         for n in sorted(set(dp_sizes + [n_thesis])):
             traj, wall = timed(dp_path, robot, jp, n_s=n, n_v=n)
             add("dp-path", f"{n}x{n}", n, traj, wall)
@@ -116,7 +126,7 @@ def main(quick: bool = False) -> None:
         "time [s]",
         "/toppra",
         "peak sdot",
-        "overshoot",
+        "peak",
         "wall [s]",
         "/toppra",
         "toppra time",
@@ -149,6 +159,14 @@ def main(quick: bool = False) -> None:
             print(
                 f"target {r[0]}: phase_plane n=1000 wall {r[7]:.3f} s = {r[8]:.2f} x toppra with vectorized "
                 f"coefficients (<= 3): {verdict}; {r[7] / r[11]:.3f} x toppra with its per-gridpoint callback"
+            )
+        if r[1] == "time-optimal" and r[2] == "n=200":
+            cv = next(c for c in rows if c[0] == r[0] and c[1].startswith("convex-topp") and c[2] == "n=200")
+            verdict = "ok" if r[7] <= 3.0 * cv[7] and r[6] <= 1.001 else "MISSED"
+            print(
+                f"target {r[0]}: time_optimal n=200 wall {r[7]:.3f} s = {r[7] / cv[7]:.2f} x convex_topp (<= 3), "
+                f"peak {r[6]:.5f} tau_max (convex_topp {cv[6]:.4f}; <= 1.001), time {100 * (r[3] / cv[3] - 1):+.3f} % "
+                f"against convex_topp: {verdict}"
             )
         if r[1] == "dp-path" and r[2] == "200x200":
             verdict = "ok" if r[7] < 1.0 else "MISSED"

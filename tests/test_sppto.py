@@ -8,6 +8,7 @@ from deltacourse import planning as pl
 from deltacourse.planning import Circle, is_collision_free, penetration_depth, shortest_path
 from deltacourse.sppto import (
     THESIS_GUESSES,
+    TORQUE_TOLERANCE,
     cartesian_mechanics,
     certify,
     continuation,
@@ -57,8 +58,10 @@ def test_thesis_sets_converge_and_are_certified(runs, k, robot):
         assert np.max(np.abs(sol.tau)) <= robot.tau_max * (1 + 1e-9)
         assert sol.max_residual < 1e-6
         assert np.all(robot.in_workspace_box(sol.points))
-        # the DMOC time agrees with the phase-plane time of a C2 curve through the nodes (n = 1000)
+        # the DMOC time agrees with the time-optimal time of a C2 curve through the nodes (n = 1000), whose
+        # torques hold between its nodes too
         assert abs(cert.time_ratio - 1) <= 0.10, (sol.initial.label, cert.time_ratio)
+        assert cert.certified_torque_ratio <= 1 + TORQUE_TOLERANCE
         assert cert.passed, cert.message
         # (6.19) and the reported figures are consistent
         assert sol.cost == pytest.approx(sol.length + sol.total_time, rel=1e-12)
@@ -115,12 +118,15 @@ def test_sppto_beats_two_step(runs, k, robot):
         assert ts.converged and ts.collision_free
         cert = certify(robot, ts)
         assert cert.passed, cert.message
-        assert cert.torque_ratio <= 1 + 1e-6
+        # its timing (time_optimal) holds the limits between the nodes; its own time is the certified one
+        assert ts.trajectory.method == "time-optimal"
+        assert cert.torque_ratio == ts.trajectory.peak_torque_ratio <= 1 + TORQUE_TOLERANCE
+        assert cert.time_ratio == 1.0
         assert ts.length >= EXACT[k] - 1e-6
         assert ts.cost == pytest.approx(ts.length + ts.total_time)
         best_two = ts.cost if best_two is None else min(best_two, ts.cost)
     assert ms.best.cost < best_two
-    # certified SPPTO cost (curve through the nodes, phase-plane time) also wins
+    # certified SPPTO cost (curve through the nodes, time-optimal time) also wins
     cert = certify(robot, ms.best)
     assert cert.certified_length + cert.certified_time < best_two
 
@@ -291,6 +297,24 @@ def test_the_certificate_requires_the_timed_curve_to_avoid_the_obstacles(robot, 
     cert = certify(robot, moved)
     assert cert.collision_free and not cert.spline_collision_free
     assert not cert.passed and "C² curve" in cert.message
+
+
+def test_a_two_step_timing_with_the_limits_at_the_nodes_only_fails_its_certificate(robot, sppto_example):
+    """The 2 mm arcs of the shortest path change the curvature within a few intervals: timed by the phase
+    plane (limits at the nodes), the motion needs far more torque between the nodes than the motors have,
+    and the certificate says so; the default timing (time_optimal) passes, a little slower."""
+    start, goal, obstacles = sppto_example(1)
+    nodes = two_step(robot, start, goal, obstacles, fillet=0.002, timing="phase-plane")
+    fine = two_step(robot, start, goal, obstacles, fillet=0.002)
+    bad, good = certify(robot, nodes), certify(robot, fine)
+    assert nodes.trajectory.method == "phase-plane" and fine.trajectory.method == "time-optimal"
+    assert bad.smooth_torque_ratio <= 1 + 1e-6 < 1.1 < bad.torque_ratio  # fine at the nodes, not between them
+    assert not bad.passed and "between the nodes" in bad.message
+    assert good.passed, good.message
+    assert bad.certified_time == pytest.approx(good.certified_time, rel=1e-12)  # the same certified timing
+    assert nodes.total_time < fine.total_time == good.certified_time
+    with pytest.raises(ValueError, match="timing"):
+        two_step(robot, start, goal, obstacles, timing="dp")
 
 
 def test_certificate_ok_is_a_read_only_alias_of_passed(runs):

@@ -18,7 +18,7 @@ from the model of Table 3.1 *as printed*; its times are about half (ch. 5) and a
 thesis' -- the chapters show why, and nothing here is tuned to hit the thesis' numbers.
 
 ``quick=True`` is the small version for CI: every table, the same grids, but one initial set for SPPTO
-(set 2, the thesis' best) instead of all five, no certification of the SPPTO time and no n = 1000
+(set 2, the thesis' best) instead of all five, no phase-plane time along the SPPTO nodes and no n = 1000
 reference runs.
 
 Examples
@@ -79,7 +79,7 @@ def reproduce(quick: bool = False, progress: bool = True, robot: DeltaRobot | No
     Parameters
     ----------
     quick : bool
-        The small version (CI): SPPTO from one initial set, no certification, no n = 1000 references.
+        The small version (CI): SPPTO from one initial set, no time along its nodes, no n = 1000 references.
         A few seconds; the full version takes a little longer.
     progress : bool
         Show a tqdm progress bar over the steps (on stderr).

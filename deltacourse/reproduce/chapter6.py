@@ -7,7 +7,8 @@ from dataclasses import dataclass
 from .. import examples
 from ..planning import shortest_path
 from ..robot import DeltaRobot, thesis_tables
-from ..sppto import certify, multi_start, thesis_guesses, two_step
+from ..sppto import multi_start, thesis_guesses, two_step
+from ..trajectory import phase_plane
 from .report import Row, _num
 
 __all__ = ["tables_6"]
@@ -38,22 +39,23 @@ class _SPPTORuns:
     shortest: object  # TwoStepSolution: exact shortest path + fillet + phase-plane
     guesses: list  # the initial sets solved (all five, or the thesis' best when quick)
     multi_start: object  # MultiStartResult of those sets, N = 10
-    certificate: object  # Certificate of the best solution (None when quick or none converged)
+    curve_time: float | None  # s, phase-plane time along a C² curve through the best nodes (None when quick or none)
 
 
 def _sppto_runs(k: int, quick: bool, robot: DeltaRobot, best_set: int) -> _SPPTORuns:
-    """The exact optimum, both two-step variants, SPPTO from the thesis' initial sets and its certificate."""
+    """The exact optimum, both two-step variants (timed as the thesis' tables compare: limits at the nodes),
+    SPPTO from the thesis' initial sets and the phase-plane time along a C² curve through its nodes."""
     start, goal, obstacles = examples.sppto(k)
     bounds = tuple(tuple(b) for b in robot.workspace[:2])
     exact = shortest_path(start[:2], goal[:2], obstacles, bounds).length
-    conv = two_step(robot, start, goal, obstacles, planner="ga", fillet=_FILLET, seed=0)
-    short = two_step(robot, start, goal, obstacles, planner="shortest", fillet=_FILLET)
+    conv = two_step(robot, start, goal, obstacles, planner="ga", fillet=_FILLET, seed=0, timing="phase-plane")
+    short = two_step(robot, start, goal, obstacles, planner="shortest", fillet=_FILLET, timing="phase-plane")
     guesses = thesis_guesses(k)
     if quick:
         guesses = [guesses[best_set - 1]]
     ms = multi_start(robot, start, goal, obstacles, guesses, n=10, progress=False)
-    cert = certify(robot, ms.best) if not quick and ms.best is not None else None
-    return _SPPTORuns(exact, conv, short, guesses, ms, cert)
+    curve = phase_plane(robot, ms.best.path(), n=1000).total_time if not quick and ms.best is not None else None
+    return _SPPTORuns(exact, conv, short, guesses, ms, curve)
 
 
 def _converged_value(sol, attr: str) -> float | None:
@@ -116,7 +118,7 @@ def _table_6_method_rows(k: int, t: dict, runs: _SPPTORuns) -> list[Row]:
 
 
 def _table_6_dmoc_rows(k: int, quick: bool, t: dict, best_set: int, runs: _SPPTORuns) -> list[Row]:
-    """SPPTO's best solution (and, unless quick, the phase-plane time that certifies it)."""
+    """SPPTO's best solution (and, unless quick, the phase-plane time along a C² curve through its nodes)."""
     table, label, best = f"6.{k + 1}", "DMOC (SPPTO)", runs.multi_start.best
     how = f"N = 10, initial set {best_set} only (quick)" if quick else "N = 10, best of the thesis' five initial sets"
     rows = [
@@ -131,15 +133,15 @@ def _table_6_dmoc_rows(k: int, quick: bool, t: dict, best_set: int, runs: _SPPTO
             "the simultaneous method wins in the course",
         ),
     ]
-    if runs.certificate is not None:
+    if runs.curve_time is not None:
         rows.append(
             Row(
                 table,
                 f"{label}: phase-plane time along a C² curve through its nodes",
                 None,
-                runs.certificate.certified_time,
+                runs.curve_time,
                 "s",
-                "certification (N = 1000); not in the thesis",
+                "N = 1000 (limits at the nodes); not in the thesis",
             )
         )
     return rows
@@ -200,7 +202,7 @@ def tables_6(quick: bool = False, robot: DeltaRobot | None = None) -> list[Row]:
     ----------
     quick : bool
         Solve SPPTO from the thesis' best set (set 2) only instead of a multi-start over all five, and skip
-        the certification of its time.
+        the phase-plane time along a curve through its nodes.
     robot : DeltaRobot, optional
         Default: the D4-500.
 

@@ -100,7 +100,7 @@ Examples
 
 # besides the public names, re-exported (``x as x``) the private ones that tests and benchmarks use: _build
 # (the NLP builder), _NLP_CACHE (its cache), _distinct (repeated nodes removed), _force_function (6.17 in CasADi)
-from .certificate import Certificate, certify
+from .certificate import TORQUE_TOLERANCE, Certificate, certify
 from .common import _distinct as _distinct
 from .guesses import THESIS_GUESSES, initial_path, path_guesses, resample_polyline, thesis_guesses
 from .model import _force_function as _force_function
@@ -136,4 +136,5 @@ __all__ = [
     "two_step",
     "Certificate",
     "certify",
+    "TORQUE_TOLERANCE",
 ]

@@ -3,7 +3,8 @@
 * :func:`fillet_polyline` -- round a polyline's corners with circular arcs (a sharp corner cannot be
   traversed: the speed must drop to zero there);
 * :func:`two_step` -- plan in the plate's plane (exact shortest path or GA, ch. 4), round the corners,
-  time the C² path optimally by the phase-plane method (ch. 5); :class:`TwoStepSolution`.
+  time the C² path optimally (ch. 5: :func:`~deltacourse.trajectory.time_optimal`, whose torques hold
+  between the nodes too, or the phase-plane method); :class:`TwoStepSolution`.
 """
 
 from __future__ import annotations
@@ -19,10 +20,11 @@ import numpy as np
 from ..paths import CartesianPath
 from ..planning import _as_obstacles, ga, is_collision_free, shortest_path
 from ..robot import DeltaRobot
-from ..trajectory import phase_plane
+from ..trajectory import phase_plane, time_optimal
 from .common import _GA_TABLE_4_1, _check_endpoint, _finite_nonneg, _frozen, _point3
 
 _SAFETY = 1e-6  # m: extra clearance of the two-step plans, so that a touching path stays outside after smoothing
+_TIMINGS = {"time-optimal": time_optimal, "phase-plane": phase_plane}
 
 
 def fillet_polyline(points, radius: float, step: float = math.radians(2.0)) -> np.ndarray:
@@ -79,7 +81,7 @@ class TwoStepSolution:
     ----------
     points : (m, 3) waypoints of the traversable path (densely sampled, at the start's height).
     path : CartesianPath through them.
-    trajectory : Trajectory from :func:`deltacourse.trajectory.phase_plane`.
+    trajectory : Trajectory from :func:`deltacourse.trajectory.time_optimal` (or ``phase_plane``, see ``timing``).
     plan : PlanResult of the 2-D planner.
     length, total_time, cost : path length (m), time-optimal time (s), ``w_len length + w_time time``.
     planner : ``"shortest"`` or ``"ga"``.
@@ -143,6 +145,7 @@ def two_step(
     ga_options: Mapping | None = None,
     seed: int | None = 0,
     spacing: float = 0.001,
+    timing: str = "time-optimal",
 ) -> TwoStepSolution:
     """The conventional method for comparison: plan a 2-D path, make it traversable, time it optimally.
 
@@ -154,8 +157,11 @@ def two_step(
        :func:`fillet_polyline` (the radius halved until the path is collision-free).
     2. The polyline at the start's height (``z`` interpolated to the goal's), resampled every
        ``spacing`` m, becomes a C² path (:meth:`deltacourse.paths.CartesianPath.from_waypoints`).
-    3. Time-optimal timing by the phase-plane method, :func:`deltacourse.trajectory.phase_plane` with
-       ``n`` intervals (the thesis used GA + DP, Tables 6.2-6.3).
+    3. Time-optimal timing with ``n`` intervals (the thesis used GA + DP, Tables 6.2-6.3):
+       ``timing="time-optimal"`` -- :func:`deltacourse.trajectory.time_optimal`, the torques within
+       1.001 tau_max between the nodes too; ``timing="phase-plane"`` --
+       :func:`deltacourse.trajectory.phase_plane`, the limits at the nodes only (what the thesis' tables
+       compare; the reproduction of them uses it).
 
     A path with a sharp corner cannot be traversed (the speed must drop to zero there), hence the
     fillet.
@@ -174,6 +180,8 @@ def two_step(
     _check_endpoint(robot, g0, "goal", obs, c)
     if planner not in ("shortest", "ga"):
         raise ValueError(f"planner must be 'shortest' or 'ga', got {planner!r}")
+    if timing not in _TIMINGS:
+        raise ValueError(f"timing must be 'time-optimal' or 'phase-plane', got {timing!r}")
     bounds = tuple(tuple(b) for b in robot.workspace[:2])
     if planner == "shortest":
         plan, xy, used = _plan_shortest(s0, g0, obs, bounds, c, r)
@@ -184,11 +192,13 @@ def two_step(
         return TwoStepSolution.no_path(plan, r, time.perf_counter() - t0, **setting)
     pts = _at_height(_densify(xy, spacing), s0[2], g0[2])
     path = CartesianPath.from_waypoints(pts, robot, name=f"two-step ({planner})")
-    traj = phase_plane(robot, path, n=n)
+    traj = _TIMINGS[timing](robot, path, n=n)
     dense = path.position(np.linspace(0.0, path.length, 4001))
     free = bool(is_collision_free(dense[:, :2], obs, clearance=max(c - 1e-6, 0.0)))
     cost = float(weight_length * path.length + weight_time * traj.total_time)
     message = "ok" if free else "the smoothed path touches an obstacle"
+    if not traj.converged:
+        message = f"the timing did not converge: {traj.message}"
     return TwoStepSolution(
         _frozen(pts),
         path,
@@ -199,7 +209,7 @@ def two_step(
         cost,
         fillet=float(used),
         collision_free=free,
-        converged=True,
+        converged=bool(traj.converged),
         message=message,
         solve_time=time.perf_counter() - t0,
         **setting,

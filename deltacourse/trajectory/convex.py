@@ -13,8 +13,11 @@ torque limits at both ends of every interval -- every constraint is linear in ``
 and the traversal time (5.30), ``T(b) = sum_k 2 Δs_k / (sqrt(b_k) + sqrt(b_{k+1}))``, is convex in ``b``:
 the square root is concave, the sum of two concave functions is concave and positive, and ``1/x`` is
 convex and decreasing on ``x > 0``, so their composition is convex. The problem is a convex program;
-every local optimum is the global one, and it is the optimum of the same discrete model as the
-phase-plane method.
+every local optimum is the global one: the exact optimum of the discrete model that the phase-plane
+sweep works on. The sweep, which keeps the largest ``sdot`` at every node, reaches it except near
+zero-inertia points, where a lower ``sdot_k`` can admit a higher ``sdot_{k+1}`` and the sweep stops
+short. Like the sweep the program holds the limits at the nodes only; between them the torques can
+exceed them (:func:`~deltacourse.trajectory.time_optimal` adds the limits there).
 """
 
 from __future__ import annotations
@@ -203,7 +206,11 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
     at both ends of every interval, rest at both ends. In the variables ``b = sdot²`` (nodes) and
     ``a = sddot`` (intervals) the constraints are linear and the time (5.30)
     ``sum_k 2 Δs_k / (sqrt(b_k) + sqrt(b_{k+1}))`` is convex, so the nonlinear program that CasADi
-    hands to IPOPT, with exact first and second derivatives, has one optimum: the phase plane's.
+    hands to IPOPT, with exact first and second derivatives, has one optimum: the exact optimum of the
+    phase plane's discrete model, which the sweep of :func:`~deltacourse.trajectory.phase_plane` can
+    miss near zero-inertia points (it is then never slower than the sweep). The limits hold at the
+    nodes only; :attr:`~deltacourse.trajectory.Trajectory.peak_torque_ratio` tells how far the torques
+    exceed them in between, :func:`~deltacourse.trajectory.time_optimal` keeps them there too.
 
     Parameters
     ----------

@@ -208,7 +208,7 @@ def time_optimal(robot: DeltaRobot, path, n: int = 200, tol: float = 1e-3, tau_m
         ``peak_torque_ratio`` (the largest ``|tau_i| / tau_max_i`` at all points checked),
         ``constrained_points`` (interior points with an imposed limit), ``constrained_limits`` (imposed
         limits, nodes included), ``checked_points`` (all points, the nodes' two sides counted once
-        each), ``rounds`` and ``iterations`` (IPOPT's, per round), ``return_status`` and
+        each), ``rounds`` and ``iterations`` (IPOPT's, per round), ``return_status``, ``tol`` and
         ``wall_time`` (s, the whole call).
 
     Raises
@@ -298,6 +298,7 @@ def time_optimal(robot: DeltaRobot, path, n: int = 200, tol: float = 1e-3, tau_m
         "rounds": len(iterations),
         "iterations": iterations,
         "return_status": status,
+        "tol": float(tol),
         "wall_time": time.perf_counter() - t_start,
     }
     message = (
