@@ -75,6 +75,26 @@ def random_path(robot):
 
 
 @pytest.fixture(scope="session")
+def smooth_random_paths(random_path, robot) -> list[JointPath]:
+    """Three seeded random splines through 5 reachable points of the workspace box, radius of curvature >= 1 cm."""
+    from deltacourse import UnreachableError
+
+    found, seed = [], 0
+    while len(found) < 3:
+        try:
+            path = random_path(seed)
+        except UnreachableError:
+            path = None
+        seed += 1
+        if path is None:
+            continue
+        kappa = np.linalg.norm(path.curvature_vector(np.linspace(0, path.length, 4001)), axis=1)
+        if kappa.max() <= 100.0:
+            found.append(path.joint_path(robot))
+    return found
+
+
+@pytest.fixture(scope="session")
 def planning_example():
     """``planning_example(k)``: ``(start, goal, obstacles, bounds)`` of Example k of path planning (thesis §4.4)."""
     from deltacourse import examples

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from deltacourse import DeltaRobot, UnreachableError
+from deltacourse import DeltaRobot
 from deltacourse.dmoc import on_curve
 from deltacourse.paths import CartesianPath
 from deltacourse.trajectory import (
@@ -42,24 +42,6 @@ def toppra_time(jp, n: int, tau_max: float | None = None):
     tau_max = jp.robot.tau_max if tau_max is None else tau_max
     total, _, sd = toppra_solver(jp.robot, jp, tau_max)(n)
     return total, sd
-
-
-@pytest.fixture(scope="module")
-def smooth_random_paths(random_path, robot):
-    """Three seeded random splines through 5 reachable points of the workspace box, radius of curvature >= 1 cm."""
-    found, seed = [], 0
-    while len(found) < 3:
-        try:
-            path = random_path(seed)
-        except UnreachableError:
-            path = None
-        seed += 1
-        if path is None:
-            continue
-        kappa = np.linalg.norm(path.curvature_vector(np.linspace(0, path.length, 4001)), axis=1)
-        if kappa.max() <= 100.0:
-            found.append(path.joint_path(robot))
-    return found
 
 
 @pytest.fixture(scope="module")
