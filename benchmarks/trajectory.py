@@ -25,12 +25,12 @@ Run:  python benchmarks/trajectory.py [--quick]
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 from toppra_reference import toppra_solver  # the same directory
 
 from deltacourse import DeltaRobot, examples
+from deltacourse.timing import best_of
 from deltacourse.trajectory import (
     convex_topp,
     dmoc,
@@ -44,12 +44,7 @@ from deltacourse.trajectory import (
 
 def timed(fn, *args, repeat: int = 1, **kw):
     """The result and the best wall time of ``repeat`` calls."""
-    walls = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn(*args, **kw)
-        walls.append(time.perf_counter() - t0)
-    return out, min(walls)
+    return best_of(lambda: fn(*args, **kw), repeat=repeat)
 
 
 def main(quick: bool = False) -> None:
