@@ -39,6 +39,7 @@ parts:
           - file: notebooks/05_5_dmoc_on_a_path
           - file: notebooks/05_6_comparing_the_methods
           - file: notebooks/05_7_convex_view
+          - file: notebooks/05_8_between_the_nodes
       - file: notebooks/06_sppto
         sections:
           - file: notebooks/06_1_one_problem
