@@ -4,7 +4,8 @@ For both examples of the thesis (:func:`deltacourse.examples.sppto`) and n = 10 
 prints the wall time of one solve (the first, which builds the NLP, and a second one that reuses the
 cached solver), of the multi-start over the thesis' five initial sets (Tables 6.1 / 6.4, cold starts)
 and of the continuation 10 -> 20 -> 40; beside them the solution's length, time, cost (6.19), the
-phase-plane time of a C² curve through its nodes (``certify``) and the two-step method's cost.
+time-optimal time of a C² curve through its nodes (``certify``, torques within the limits between its nodes
+too) and the two-step method's cost (its path timed by ``time_optimal``).
 
 Run:  python benchmarks/sppto.py [--quick]     (--quick: n = 10 only)
 """

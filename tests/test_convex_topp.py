@@ -7,6 +7,9 @@ programming on the same nodes, and the torques (5.6) recomputed from the returne
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -14,6 +17,9 @@ from deltacourse import DeltaRobot
 from deltacourse.path_dynamics import PathDynamics
 from deltacourse.paths import CartesianPath
 from deltacourse.trajectory import convex_topp, dp_path, phase_plane
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+from toppra_reference import toppra_solver  # noqa: E402  (shared with the benchmark)
 
 #: seeds of random paths through 5 workspace points on which the phase-plane sweep succeeds
 RANDOM_SEEDS = (1, 2, 5)
@@ -107,3 +113,19 @@ def test_bad_limits_and_paths(robot, spiral_joint):
         convex_topp(robot, spiral_joint, n=20, tau_max=-1.0)
     with pytest.raises(TypeError, match="CartesianPath or a JointPath"):
         convex_topp(robot, np.zeros((5, 3)), n=20)
+
+
+def test_where_a_limit_falls_the_sweeps_stop_short_and_dp_does_not(robot):
+    """Book §5.7: on the random path of seed 0 with n = 100 a limit of the sweep's profile falls next to a
+    zero-inertia point; the phase-plane sweep stops about 2 % short of the grid's optimum, toppra's sweep with
+    the same constraints stops short with it, and DP on the same nodes, an exact search of a coarser problem,
+    lands between the program and the sweeps."""
+    jp = _random_path(robot, 0).joint_path(robot)
+    sweep, program = phase_plane(robot, jp, n=100), convex_topp(robot, jp, n=100)
+    _check_trajectory(robot, jp, program, 100)
+    assert 0.015 < sweep.total_time / program.total_time - 1 < 0.03
+    pytest.importorskip("toppra")
+    t_toppra, _, _ = toppra_solver(robot, jp)(100)
+    assert t_toppra == pytest.approx(sweep.total_time, rel=1e-6)
+    dp = dp_path(robot, jp, n_s=100, n_v=200)
+    assert program.total_time <= dp.total_time < sweep.total_time

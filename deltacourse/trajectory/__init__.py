@@ -32,14 +32,13 @@ All of them read the path dynamics from one place, :class:`deltacourse.path_dyna
 The modules:
 
 =================  ====================================================================
-``result``         :class:`Trajectory`, and how a method's nodes become one
+``result``         :class:`Trajectory`, how a method's nodes become one, :func:`evaluate_dense`
 ``phaseplane``     :func:`phase_plane`: the switching curve in closed form per interval
 ``dynprog``        :func:`dp_path` and Bellman's recursion that both dynamic programs use
 ``dynprog_joint``  :func:`dp_joint`, :func:`select_reference_joint`
 ``dmoc_path``      :func:`dmoc`: the robot's DMOC along the path (on :mod:`deltacourse.dmoc`)
 ``convex``         :func:`convex_topp`: the time-optimal timing as a convex program
 ``optimal``        :func:`time_optimal`: the convex program with the limits between the nodes
-``dense``          :func:`evaluate_dense`
 =================  ====================================================================
 
 Torque limits are symmetric, ``-tau_max <= tau_i <= tau_max``, with ``tau_max`` taken from the robot
@@ -63,13 +62,12 @@ True
 
 from ..path_dynamics import acceleration_bounds, path_dynamics, velocity_limit_curve
 from .convex import convex_topp
-from .dense import evaluate_dense
 from .dmoc_path import dmoc
 from .dynprog import dp_path
 from .dynprog_joint import dp_joint, select_reference_joint
 from .optimal import time_optimal
 from .phaseplane import phase_plane
-from .result import Trajectory
+from .result import Trajectory, evaluate_dense
 
 __all__ = [
     "Trajectory",

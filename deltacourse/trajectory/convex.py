@@ -28,7 +28,7 @@ from scipy import sparse
 
 from ..path_dynamics import PathDynamics
 from ..robot import DeltaRobot
-from .result import Trajectory, assemble_trajectory, check_count
+from .result import Trajectory, assemble_trajectory, grid_dynamics
 
 __all__ = ["convex_topp"]
 
@@ -248,17 +248,7 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
     >>> bool(abs(traj.total_time / phase_plane(robot, path, n=40).total_time - 1) < 1e-6)
     True
     """
-    n = check_count(n, "n", 1)
-    if n < 2:
-        raise ValueError(
-            "convex_topp needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
-            "constant, so a motion that starts and ends at rest never moves (its time is infinite)"
-        )
-    pd = PathDynamics.on_grid(robot, path, n, tau_max)
-    xmax = pd.vlc_squared
-    if np.min(xmax[1:-1]) <= 0.0:
-        k = int(np.argmin(xmax[1:-1])) + 1
-        raise ValueError(f"the path cannot be traversed: the velocity limit curve touches zero at s = {pd.s[k]:.4f} m")
+    pd = grid_dynamics(robot, path, n, tau_max, "convex_topp")
     objective, A, bounds, z0, (b_ref, a_ref) = _program(pd)
     z, _, stats = _solve("convex_topp", objective, A, bounds, z0)
     b, a = _unscale(z, b_ref, a_ref)

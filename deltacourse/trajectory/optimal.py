@@ -26,11 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..path_dynamics import PathDynamics, as_joint_path
+from ..path_dynamics import PathDynamics
 from ..robot import DeltaRobot
 from .convex import _kinematic_rows, _matrix, _scales, _solve, _time_objective, _torque_rows, _unscale
 from .phaseplane import sweep
-from .result import Trajectory, assemble_trajectory, check_count, peak_points_per_interval
+from .result import Trajectory, assemble_trajectory, grid_dynamics, peak_points_per_interval
 
 __all__ = ["time_optimal"]
 
@@ -231,19 +231,9 @@ def time_optimal(robot: DeltaRobot, path, n: int = 200, tol: float = 1e-3, tau_m
     True
     """
     t_start = time.perf_counter()
-    n = check_count(n, "n", 1)
-    if n < 2:
-        raise ValueError(
-            "time_optimal needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
-            "constant, so a motion that starts and ends at rest never moves (its time is infinite)"
-        )
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0.0 < float(tol) < 1.0:
         raise ValueError(f"tol must be a number in (0, 1), got {tol!r}")
-    jp = as_joint_path(robot, path)
-    pd = PathDynamics.on_grid(robot, jp, n, tau_max)
-    if np.min(pd.vlc_squared[1:-1]) <= 0.0:
-        k = int(np.argmin(pd.vlc_squared[1:-1])) + 1
-        raise ValueError(f"the path cannot be traversed: the velocity limit curve touches zero at s = {pd.s[k]:.4f} m")
+    pd = grid_dynamics(robot, path, n, tau_max, "time_optimal")
     points = _CheckPoints.on(robot, pd, peak_points_per_interval(n))
     ds, limits, tmax = np.diff(pd.s), (pd.tau_min, pd.tau_max), pd.tau_max
     _, b_ref, a_ref, t_ref = _scales(pd)

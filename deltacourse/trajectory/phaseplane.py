@@ -14,7 +14,7 @@ import numpy as np
 
 from ..path_dynamics import PathDynamics, time_from_nodes
 from ..robot import DeltaRobot
-from .result import Trajectory, assemble_trajectory, check_count
+from .result import Trajectory, assemble_trajectory, grid_dynamics
 
 __all__ = ["phase_plane"]
 
@@ -198,17 +198,8 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     ...
     ValueError: the torque limits cannot hold the robot on this path: at s = 0.0000 m joint 2 needs -0.709 N m ...
     """
-    n = check_count(n, "n", 1)
-    if n < 2:
-        raise ValueError(
-            "phase_plane needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
-            "constant, so a motion that starts and ends at rest never moves (its time is infinite)"
-        )
-    pd = PathDynamics.on_grid(robot, path, n, tau_max)
+    pd = grid_dynamics(robot, path, n, tau_max, "phase_plane")
     s, xmax = pd.s, pd.vlc_squared
-    if np.min(xmax[1:-1]) <= 0.0:
-        k = int(np.argmin(xmax[1:-1])) + 1
-        raise ValueError(f"the path cannot be traversed: the velocity limit curve touches zero at s = {s[k]:.4f} m")
     x, u, decel, K, worst = sweep(pd)
     still = (x[:-1] <= 0) & (x[1:] <= 0)  # an interval that starts and ends at rest takes forever
     if np.any(still):
