@@ -49,8 +49,8 @@ class _CheckPoints:
     """The points at which the motion is checked: interval ``k``, fraction ``w`` of it, and (5.6) there.
 
     ``node`` marks the two ends of every interval (``w = 0``: node ``k``, ``w = 1``: node ``k + 1``,
-    each with the coefficients of that node), ``lattice`` the interior points at multiples of
-    ``1 / _LATTICE``; ``m, c, g`` are ``mu, nu, gamma``, shape (P, 3).
+    each with the coefficients of that node), ``lattice`` the interior points nearest to the multiples
+    of ``1 / _LATTICE``; ``m, c, g`` are ``mu, nu, gamma``, shape (P, 3).
     """
 
     k: np.ndarray
@@ -75,7 +75,8 @@ class _CheckPoints:
         )
         j = np.arange(1, per_interval)
         inside = ends.extend(robot, pd, np.repeat(k, len(j)), np.tile(j / per_interval, n))
-        on_lattice = np.tile((j * _LATTICE) % per_interval == 0, n)
+        nearest = np.round(np.arange(1, _LATTICE) * per_interval / _LATTICE)  # the points nearest to w = l / 10
+        on_lattice = np.tile(np.isin(j, nearest), n)
         return cls(*(inside.k, inside.w, inside.node), np.concatenate([ends.lattice, on_lattice]), *inside.coefficients)
 
     @property
@@ -180,14 +181,19 @@ def time_optimal(robot: DeltaRobot, path, n: int = 200, tol: float = 1e-3, tau_m
     them the torque's curvature bounds what the check could miss, and where that could exceed
     ``1 + tol`` the sub-interval is halved and checked again. The loop (a cutting-plane method):
 
-    1. start from the phase-plane sweep's profile on the same nodes; impose the node limits near their
-       bound and the interior points that exceed ``1 + tol / 2`` (with their near neighbours);
-    2. solve the convex program with these limits (IPOPT, from the last solution);
-    3. check every point; a node limit exceeded at all, an interior one by more than ``tol / 2``,
-       joins the imposed ones; repeat from 2 until none does.
+    1. start from the phase-plane sweep's profile on the same nodes; impose every node limit and, in
+       every interval and joint whose torque exceeds ``1 + tol / 2`` at an interior point, the limits at
+       that point and at the interval's lattice points (``w = j / 10``); in the two intervals on either
+       side, the lattice points above 99 % of their limit (the profile moves there);
+    2. solve the convex program with these limits (IPOPT, from the last solution and its multipliers);
+    3. halve the sub-intervals whose torque could exceed ``1 + tol`` unseen (:func:`_bulging`), then
+       check every point; every interval and joint still beyond ``1 + tol / 2`` has its limits imposed
+       the same way; repeat from 2 until none is.
 
     The node limits hold exactly (as in ``convex_topp``), so the time is never below ``convex_topp``'s on
     the same grid; the interior points are exact where imposed and within ``1 + tol / 2`` where checked.
+    On the thesis' spiral at ``n = 200`` its time lies a fraction of a per mille above ``convex_topp``'s, whose
+    torques reach 1.05 tau_max between the nodes.
 
     Parameters
     ----------
