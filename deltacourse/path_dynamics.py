@@ -298,6 +298,8 @@ class PathDynamics:
         The torque limits.
     path : JointPath or None
         The joint path (None when built from its values alone).
+    robot : DeltaRobot or None
+        The robot whose dynamics these are (None when built directly from the coefficients).
     dynamics : object or None
         The model ``mu, nu, gamma`` were computed from, if not Codourey's model of the robot (see the
         module's description).
@@ -313,6 +315,7 @@ class PathDynamics:
     tau_min: np.ndarray
     tau_max: np.ndarray
     path: JointPath | None = None
+    robot: DeltaRobot | None = None
     dynamics: object | None = None
 
     @classmethod
@@ -340,7 +343,7 @@ class PathDynamics:
             coefficients = coefficients_from_inverse_dynamics(dynamics, q, dq, ddq)
         else:
             raise TypeError(f"dynamics must have a method inverse_dynamics, got {type(dynamics).__name__}")
-        pd = cls(s, q, dq, ddq, *coefficients, *limits, path=path, dynamics=dynamics)
+        pd = cls(s, q, dq, ddq, *coefficients, *limits, path=path, robot=robot, dynamics=dynamics)
         if hold:
             pd.check_holding()
         return pd
