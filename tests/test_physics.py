@@ -20,7 +20,7 @@ import pytest
 from deltacourse import DeltaRobot, control, dynamics, examples, physics
 from deltacourse.kinematics import _E, fk_symbolic
 from deltacourse.path_dynamics import PathDynamics
-from deltacourse.trajectory import evaluate_dense, phase_plane
+from deltacourse.trajectory import convex_topp, evaluate_dense, phase_plane, time_optimal
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 from toppra_reference import toppra_solver  # noqa: E402  (shared with the benchmark)
@@ -190,6 +190,20 @@ def test_a_plan_with_the_rods_model_is_toppras_with_the_same_model():
     assert np.max(np.abs(plan.tau)) <= ROBOT.tau_max * (1 + 1e-9)
     dense = evaluate_dense(ROBOT, path, plan, dynamics=full)
     assert dense["overshoot"] < 1.01
+
+
+def test_time_optimal_with_the_rods_model_keeps_that_model_s_limits_between_the_nodes():
+    """The timing's model is the one its peak torque is checked with: the rods' plan within 1.001 tau_max on the
+    rods, and Codourey's model, which it was not planned with, sees another peak."""
+    path = examples.path2()
+    full = physics.MultibodyModel(ROBOT, "rods")
+    plan = time_optimal(ROBOT, path, n=100, dynamics=full)
+    assert plan.converged and plan.peak_torque_ratio <= 1.001
+    dense = evaluate_dense(ROBOT, path, plan, per_interval=50, dynamics=full)
+    assert dense["overshoot"] <= 1.001
+    lumped = evaluate_dense(ROBOT, path, plan, per_interval=50)["overshoot"]
+    assert abs(lumped - plan.peak_torque_ratio) > 0.01
+    assert plan.total_time >= convex_topp(ROBOT, path, n=100, dynamics=full).total_time * (1 - 1e-9)
 
 
 def test_a_model_without_inverse_dynamics_is_refused():
