@@ -24,6 +24,7 @@ from __future__ import annotations
 import concurrent.futures
 import csv
 import json
+import math
 import os
 import queue
 import re
@@ -159,33 +160,38 @@ def _environment() -> dict:
 
 
 def _autograde(coursedir, assignment: str, students: list[str], jobs: int, force: bool, progress: bool) -> float:
+    """nbgrader's autograde of ``students``, ``jobs`` processes at a time, each on a share of the class.
+
+    The shares are small (about four per job) and handed out as processes finish, so that one slow
+    student (a function that runs until the kernel's timeout) does not hold up a fixed half of the class.
+    """
     start = time.perf_counter()
     everyone = set(_submitted(coursedir, assignment, None))
-    shares = [students[k::jobs] for k in range(jobs) if students[k::jobs]]
+    size = max(1, math.ceil(len(students) / (4 * jobs)))
+    shares = [students[k : k + size] for k in range(0, len(students), size)]
     logs = Path(coursedir.root) / "reports"
     logs.mkdir(exist_ok=True)
-    procs = []
-    for k, share in enumerate(shares):
+    bar = tqdm(total=len(students), desc=f"autograde {assignment}", unit="student", disable=not progress)
+
+    def run(numbered) -> None:
+        k, share = numbered
         exclude = ",".join(sorted(everyone - set(share)))
         args = [sys.executable, "-m", "nbgrader", "autograde", assignment]
         args += [f"--CourseDirectory.student_id_exclude={exclude}"] if exclude else []
         args += ["--force"] if force else []
-        log = open(logs / f"{assignment}-autograde-{k + 1}.log", "w")  # noqa: SIM115 - closed below
-        procs.append((subprocess.Popen(args, cwd=coursedir.root, env=_environment(), stdout=log, stderr=log), log))
-    bar = tqdm(total=len(students), desc=f"autograde {assignment}", unit="student", disable=not progress)
-    done = set()
-    while any(p.poll() is None for p, _ in procs):
-        time.sleep(0.5)
-        now = {s for s in students if _autograded(coursedir, assignment, s)}
-        bar.update(len(now - done))
-        done |= now
-    bar.update(len(students) - len(done))
-    bar.close()
-    for proc, log in procs:
-        log.close()
-        if proc.returncode != 0:
-            text = Path(log.name).read_text()[-2000:]
-            raise RuntimeError(f"nbgrader autograde failed (exit code {proc.returncode}); its log ends:\n{text}")
+        log = logs / f"{assignment}-autograde-{k + 1}.log"
+        with log.open("w") as out:
+            code = subprocess.run(args, cwd=coursedir.root, env=_environment(), stdout=out, stderr=out).returncode
+        bar.update(len(share))
+        if code != 0:
+            text = log.read_text()[-2000:]
+            raise RuntimeError(f"nbgrader autograde failed (exit code {code}); its log ends:\n{text}")
+
+    try:
+        with concurrent.futures.ThreadPoolExecutor(jobs) as pool:
+            list(pool.map(run, enumerate(shares)))
+    finally:
+        bar.close()
     return time.perf_counter() - start
 
 
