@@ -14,6 +14,8 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from ._checks import points
+
 if TYPE_CHECKING:
     from .robot import DeltaRobot
 
@@ -27,17 +29,8 @@ _E = np.stack([np.cos(PHI), np.sin(PHI), np.zeros(3)], axis=1)  # row i: unit ve
 
 def _as_batch(x, name: str, width: int = 3) -> tuple[np.ndarray, bool]:
     """Validate ``x`` as shape (width,) or (n, width) of finite floats; return (batch, was_single)."""
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 1 and a.shape[0] == width:
-        single = True
-        a = a[None, :]
-    elif a.ndim == 2 and a.shape[1] == width:
-        single = False
-    else:
-        raise ValueError(f"{name} must have shape ({width},) or (n, {width}), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains non-finite values: {x!r}")
-    return a, single
+    a = points(x, name, width, min_count=0)
+    return a, np.ndim(x) == 1
 
 
 def _trilaterate(centres, radius, xp):

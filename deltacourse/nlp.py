@@ -34,13 +34,16 @@ ValueError: no value for the block 'h' (blocks: u, h)
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import contextlib
+import signal
+import threading
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
-__all__ = ["Block", "Variables", "options_key"]
+__all__ = ["Block", "Variables", "options_key", "ipopt_solver", "call_solver"]
 
 
 @dataclass(frozen=True)
@@ -170,3 +173,113 @@ def options_key(options: Mapping | None) -> tuple | None:
     except TypeError:
         return None
     return key
+
+
+# ====================================================================== IPOPT that Ctrl-C can stop
+class _StopRequest:
+    """Whether Ctrl-C was pressed while a solver ran (set by the handler of :func:`_ctrl_c`)."""
+
+    pressed = False
+
+
+class _StopOnCtrlC(ca.Callback):
+    """IPOPT's iteration callback: asks IPOPT to stop (returns 1) once Ctrl-C was pressed.
+
+    IPOPT runs in compiled code, where Python cannot raise ``KeyboardInterrupt``; the callback is the Python
+    code that runs once per iteration, so a pending Ctrl-C is handled there.
+    """
+
+    def __init__(self, nx: int, ng: int, n_p: int) -> None:
+        ca.Callback.__init__(self)
+        self._sizes = {"x": nx, "f": 1, "g": ng, "lam_x": nx, "lam_g": ng, "lam_p": n_p}
+        self.construct("stop_on_ctrl_c", {})
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        return ca.Sparsity.dense(self._sizes[ca.nlpsol_out(i)], 1)
+
+    def eval(self, arg) -> list:
+        return [1.0 if _StopRequest.pressed else 0.0]
+
+
+#: the callbacks by problem size (CasADi holds them by reference only: they must outlive their solvers)
+_CALLBACKS: dict[tuple[int, int, int], _StopOnCtrlC] = {}
+
+
+def _sizes(problem) -> tuple[int, int, int]:
+    """``(nx, ng, np)`` of an NLP given as a dict of expressions or as its oracle Function."""
+    if isinstance(problem, ca.Function):
+        return tuple(
+            problem.numel_in(problem.index_in(k)) if k != "g" else problem.numel_out(problem.index_out(k))
+            for k in ("x", "g", "p")
+        )
+    return tuple(int(problem[k].numel()) if k in problem else 0 for k in ("x", "g", "p"))
+
+
+def ipopt_solver(name: str, problem, options: Mapping) -> ca.Function:
+    """``casadi.nlpsol(name, "ipopt", problem, options)`` that Ctrl-C can stop (see :func:`call_solver`).
+
+    Options IPOPT or CasADi do not accept raise ``ValueError`` naming ``ipopt_options`` and the reason,
+    instead of CasADi's internal error.
+
+    >>> x = ca.SX.sym("x")
+    >>> solver = ipopt_solver("square", {"x": x, "f": (x - 2) ** 2}, {"print_time": False, "ipopt.print_level": 0,
+    ...                                                                 "ipopt.sb": "yes"})
+    >>> round(float(call_solver(solver, x0=0.0)["x"]), 6)
+    2.0
+    >>> ipopt_solver("square", {"x": x, "f": x**2}, {"ipopt.no_such_option": 1})
+    Traceback (most recent call last):
+    ...
+    ValueError: ipopt_options are not accepted: No such IPOPT option: no_such_option
+    """
+    key = _sizes(problem)
+    if key not in _CALLBACKS:
+        _CALLBACKS[key] = _StopOnCtrlC(*key)
+    try:
+        return ca.nlpsol(name, "ipopt", problem, {**options, "iteration_callback": _CALLBACKS[key]})
+    except RuntimeError as err:
+        text = str(err)
+        if "finalize" not in text and "option" not in text.lower():
+            raise
+        reason = [line.split(": ", 1)[-1] for line in text.splitlines() if line.strip()][-1]
+        raise ValueError(f"ipopt_options are not accepted: {reason}") from None
+
+
+@contextlib.contextmanager
+def _ctrl_c() -> Iterator[None]:
+    """While a solver runs: Ctrl-C only marks the stop (the callback of :func:`ipopt_solver` asks IPOPT to stop);
+    afterwards ``KeyboardInterrupt`` is raised. Outside the main thread (no signals there) nothing changes."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    _StopRequest.pressed = False
+
+    def pressed(signum, frame):
+        _StopRequest.pressed = True
+
+    previous = signal.signal(signal.SIGINT, pressed)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler if previous is None else previous)
+        stopped, _StopRequest.pressed = _StopRequest.pressed, False
+    if stopped:
+        raise KeyboardInterrupt("IPOPT stopped by Ctrl-C")
+
+
+def call_solver(solver: ca.Function, **args) -> dict:
+    """Call a solver of :func:`ipopt_solver` with ``args`` (``x0``, ``lbx``, ...); a Ctrl-C while it runs stops
+    IPOPT after its current iteration and raises ``KeyboardInterrupt``."""
+    with _ctrl_c():
+        return solver(**args)

@@ -37,12 +37,15 @@ from functools import cached_property
 
 import numpy as np
 
+from ._checks import array, count, instance, limits, work
 from .dynamics import coriolis_matrix, gravity_vector, mass_matrix
 from .paths import CartesianPath, JointPath
 from .robot import DeltaRobot
 
 __all__ = [
     "ZERO_INERTIA",
+    "MAX_NODES",
+    "MAX_POINTS",
     "PathDynamics",
     "path_dynamics",
     "velocity_limit_curve",
@@ -61,15 +64,50 @@ __all__ = [
 #: |mu_i(s)| at or below this (kg m) counts as zero inertia: joint i's torque does not depend on sddot
 ZERO_INERTIA = 1e-12
 
+#: the most intervals of a grid of a path's nodes (:meth:`PathDynamics.on_grid`, every timing method's ``n``)
+MAX_NODES = 100_000
+#: the most points the dynamics of a path are evaluated at in one call (:meth:`PathDynamics.on`)
+MAX_POINTS = 200_000
+
 
 # ====================================================================== inputs
 def as_joint_path(robot: DeltaRobot, path) -> JointPath:
-    """The path in joint space, ``theta = f(s)``: a JointPath as it is, a CartesianPath through the IK."""
+    """The path in joint space, ``theta = f(s)``: a JointPath as it is, a CartesianPath through the IK.
+
+    A JointPath must belong to a robot of ``robot``'s geometry (``L_A``, ``L_B``, ``R_A``, ``R_B``): its
+    angles put another robot's plate elsewhere. The masses may differ (a payload, a model error).
+
+    >>> from deltacourse.paths import CartesianPath
+    >>> jp = CartesianPath.from_waypoints([[0, 0, -0.4], [0.05, 0, -0.4]]).joint_path(DeltaRobot())
+    >>> as_joint_path(DeltaRobot(payload=0.1), jp) is jp
+    True
+    >>> as_joint_path(DeltaRobot(la=0.2, lb=0.45), jp)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: the joint path was made for a robot with L_A = 0.15 m, L_B = 0.4 m, ...
+    """
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     if isinstance(path, JointPath):
+        if any(getattr(path.robot, k) != getattr(robot, k) for k in _GEOMETRY):
+            def text(r):
+                return ", ".join(f"{label} = {getattr(r, k):g} m" for k, label in zip(_GEOMETRY, _LABELS))
+
+            raise ValueError(
+                f"the joint path was made for a robot with {text(path.robot)}, not for this one ({text(robot)}): "
+                "its angles put this robot's plate elsewhere; map the Cartesian path again with "
+                "path.path.joint_path(robot)"
+            )
         return path
     if isinstance(path, CartesianPath):
         return path.joint_path(robot)
     raise TypeError(f"path must be a CartesianPath or a JointPath, got {type(path).__name__}")
+
+
+#: what to do instead of a grid beyond MAX_NODES
+_FEWER_NODES = "a timing converges on far fewer nodes; split a path that long into pieces"
+
+#: the parameters of a robot that its joint paths depend on, and their symbols
+_GEOMETRY, _LABELS = ("la", "lb", "ra", "rb"), ("L_A", "L_B", "R_A", "R_B")
 
 
 def torque_limits(robot: DeltaRobot, tau_max=None) -> tuple[np.ndarray, np.ndarray]:
@@ -78,10 +116,7 @@ def torque_limits(robot: DeltaRobot, tau_max=None) -> tuple[np.ndarray, np.ndarr
     >>> torque_limits(DeltaRobot(), [1.0, 2.0, 3.0])[0].tolist()
     [-1.0, -2.0, -3.0]
     """
-    tm = robot.tau_max if tau_max is None else tau_max
-    tm = np.broadcast_to(np.asarray(tm, dtype=float), (3,)).copy()
-    if not np.all(np.isfinite(tm)) or np.any(tm <= 0):
-        raise ValueError(f"tau_max must be positive and finite, got {tau_max!r}")
+    tm = limits(instance(robot, "robot", DeltaRobot, "a DeltaRobot").tau_max if tau_max is None else tau_max, "tau_max")
     return -tm, tm
 
 
@@ -282,7 +317,8 @@ class PathDynamics:
         ``hold=True`` (default) raises ValueError if holding the robot still somewhere on the path
         already needs more torque than allowed (then no motion is admissible).
         """
-        s = np.atleast_1d(np.asarray(s, dtype=float))
+        s = array(np.atleast_1d(s), "s", (None,), 1, "nodes")
+        work(len(s), "the dynamics of the path at s", MAX_POINTS, "evaluate fewer points, or in batches")
         tmin, tmax = torque_limits(robot, tau_max)
         jp = as_joint_path(robot, path)
         return cls.from_values(robot, s, *jp.derivatives(s), (tmin, tmax), hold, path=jp)
@@ -297,7 +333,8 @@ class PathDynamics:
 
     @classmethod
     def on_grid(cls, robot: DeltaRobot, path, n: int, tau_max=None, hold: bool = True) -> PathDynamics:
-        """The dynamics at ``n + 1`` equally spaced nodes from 0 to the path's length."""
+        """The dynamics at ``n + 1`` equally spaced nodes from 0 to the path's length (``1 <= n <=`` :data:`MAX_NODES`)."""
+        n = count(n, "n", 1, MAX_NODES, _FEWER_NODES)
         jp = as_joint_path(robot, path)
         return cls.on(robot, jp, np.linspace(0.0, jp.length, n + 1), tau_max, hold)
 

@@ -41,10 +41,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import BPoly, CubicSpline
+from scipy.optimize import minimize_scalar
 
+from ._checks import array, count, function, instance, number
 from .robot import DeltaRobot, UnreachableError
 
-__all__ = ["CartesianPath", "JointPath"]
+__all__ = ["CartesianPath", "JointPath", "SINGULARITY_MARGIN", "MAX_KNOTS"]
+
+#: the closest a joint path may come to a singularity: ``|B_ii| / (L_A L_B)`` of every leg (the sine of the angle
+#: between its forearm and the line of its arm; 0 at a serial singularity, arm and forearm in line) and
+#: ``|det A| / L_B^3`` (the three forearms; 0 at a parallel singularity) at least this, about 0.6 degrees. Nearer,
+#: the joint speeds along the path, ``f' = J^{-1} P'``, grow without bound and no timing of it means anything. (The
+#: workspace box of Table 3.1 keeps 0.054 and 0.087.)
+SINGULARITY_MARGIN = 0.01
+
+#: the most knots an arc-length polynomial may have (the default is about 2000)
+MAX_KNOTS = 200_000
 
 # Gauss-Legendre nodes and weights on [0, 1] for the arc-length integrals
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(10)
@@ -53,15 +65,13 @@ _GL_W = 0.5 * _GL_W
 
 
 def _as_points(points, name: str = "points") -> np.ndarray:
-    """Validate an (m, 3) array of finite waypoints."""
-    a = np.asarray(points, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise ValueError(f"{name} must have shape (m, 3), got {a.shape}")
-    if len(a) < 2:
-        raise ValueError(f"{name} needs at least two points, got {len(a)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains non-finite values")
-    return a
+    """Validate an (m, 3) array of finite waypoints, m >= 2."""
+    return array(points, name, (None, 3), min_rows=2, rows="points")
+
+
+def _robot(robot) -> DeltaRobot:
+    """The robot argument: a DeltaRobot, or None for the D4-500."""
+    return DeltaRobot() if robot is None else instance(robot, "robot", DeltaRobot, "a DeltaRobot or None")
 
 
 def _check_reachable(robot: DeltaRobot, points: np.ndarray, what: str, s=None) -> None:
@@ -135,7 +145,8 @@ class CartesianPath:
         bc_type : str
             End conditions of the spline (see ``scipy.interpolate.CubicSpline``).
         knots_per_segment : int, optional
-            Knots of the arc-length polynomial per spline segment (default: about 2000 in total).
+            Knots of the arc-length polynomial per spline segment (default: about 2000 in total; at most
+            :data:`MAX_KNOTS` in total).
         name : str
             A label.
 
@@ -157,15 +168,22 @@ class CartesianPath:
         deltacourse.robot.UnreachableError: waypoint [0.5, 0.0, -0.4] (index 1) is out of reach of the robot
         """
         pts = _as_points(points, "points")
-        robot = DeltaRobot() if robot is None else robot
+        robot = _robot(robot)
         _check_reachable(robot, pts, "waypoint")
         chords = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         if np.any(chords <= 1e-12):
             k = int(np.argmin(chords))
             raise ValueError(f"waypoints {k} and {k + 1} coincide")
         u = np.concatenate([[0.0], np.cumsum(chords)])
-        spline = CubicSpline(u, pts, bc_type=bc_type)
-        per = knots_per_segment or max(8, int(np.ceil(2000 / (len(pts) - 1))))
+        try:
+            spline = CubicSpline(u, pts, bc_type=bc_type)
+        except ValueError as err:
+            raise ValueError(f"bc_type {bc_type!r} is not an end condition of scipy's CubicSpline: {err}") from None
+        segments = len(pts) - 1
+        if knots_per_segment is None:
+            per = max(8, int(np.ceil(2000 / segments)))
+        else:
+            per = count(knots_per_segment, "knots_per_segment", 1, MAX_KNOTS // segments, "the default resolves a C2 spline")
         t_knots = np.concatenate([np.linspace(u[k], u[k + 1], per + 1)[:-1] for k in range(len(pts) - 1)] + [[u[-1]]])
         path = _arc_length_path(lambda t: spline(t), lambda t: spline(t, 1), lambda t: spline(t, 2), t_knots, pts, name)
         path._check_curve(robot)
@@ -195,7 +213,7 @@ class CartesianPath:
             fourth-order central differences (``func`` must then accept ``t`` slightly outside
             ``t_span``).
         n_knots : int
-            Number of knot intervals of the arc-length polynomial (uniform in ``t``).
+            Number of knot intervals of the arc-length polynomial (uniform in ``t``), at most :data:`MAX_KNOTS`.
         robot : DeltaRobot, optional
             Reachability is checked for this robot (default: the D4-500).
         name : str
@@ -213,11 +231,13 @@ class CartesianPath:
         >>> bool(np.allclose(np.linalg.norm(path.curvature_vector([0.03]), axis=1), 1 / 0.05))
         True
         """
-        t0, t1 = float(t_span[0]), float(t_span[1])
-        if not (np.isfinite(t0) and np.isfinite(t1) and t1 > t0):
+        t0, t1 = array(t_span, "t_span", (2,))
+        if not t1 > t0:
             raise ValueError(f"t_span must be finite with t1 > t0, got {t_span!r}")
-        if n_knots < 2:
-            raise ValueError(f"n_knots must be at least 2, got {n_knots}")
+        n_knots = count(n_knots, "n_knots", 2, MAX_KNOTS, "the default resolves a smooth curve")
+        for name, f in (("func", func), ("dfunc", dfunc), ("ddfunc", ddfunc)):
+            if f is not None or name == "func":
+                function(f, name, "f(t) -> (n, 3) array")
 
         def checked(f, what):
             def g(t):
@@ -246,7 +266,7 @@ class CartesianPath:
                 )
         else:
             d2 = checked(ddfunc, "ddfunc")
-        robot = DeltaRobot() if robot is None else robot
+        robot = _robot(robot)
         path = _arc_length_path(pos, d1, d2, np.linspace(t0, t1, n_knots + 1), None, name)
         path._check_curve(robot)
         return path
@@ -276,10 +296,8 @@ class CartesianPath:
         return self.poly(self._s(s), 2)
 
     def sample(self, n: int) -> np.ndarray:
-        """``n + 1`` equally spaced values of ``s`` from 0 to ``length`` (``n`` intervals)."""
-        if int(n) < 1:
-            raise ValueError(f"n must be a positive integer, got {n!r}")
-        return np.linspace(0.0, self.length, int(n) + 1)
+        """``n + 1`` equally spaced values of ``s`` from 0 to ``length`` (``n`` intervals, at most 10 million)."""
+        return np.linspace(0.0, self.length, count(n, "n", 1, 10_000_000, "sample the path in pieces") + 1)
 
     def joint_path(self, robot: DeltaRobot | None = None) -> JointPath:
         """The path in joint space, ``q = f(s)`` (5.1), for ``robot`` (default: the D4-500).
@@ -288,14 +306,76 @@ class CartesianPath:
         ------
         deltacourse.UnreachableError
             If the path leaves the robot's reachable set.
+        ValueError
+            If the path comes closer to a singularity than :data:`SINGULARITY_MARGIN` (see :class:`JointPath`).
         """
-        robot = DeltaRobot() if robot is None else robot
-        self._check_curve(robot)
-        return JointPath(self, robot)
+        return JointPath(self, _robot(robot))
 
     def _check_curve(self, robot: DeltaRobot, n: int = 1001) -> None:
         s = np.linspace(0.0, self.length, n)
         _check_reachable(robot, self.poly(s), "the path point", s)
+
+
+def _margin(robot: DeltaRobot, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``min_i |B_ii| / (L_A L_B)`` and ``|det A| / L_B^3`` at the plate positions ``points`` (0 where the plate has
+    no assembly, on the boundary itself)."""
+    try:
+        legs, det_a = robot._margins(*robot.constraint_matrices(robot.ik(points)))
+    except UnreachableError:
+        if len(points) == 1:
+            return np.zeros(1), np.zeros(1)
+        return tuple(np.concatenate(parts) for parts in zip(*(_margin(robot, p[None]) for p in points)))
+    return np.abs(legs).min(axis=1), np.abs(det_a)
+
+
+def _check_regular(robot: DeltaRobot, path: CartesianPath, n: int = 1001) -> None:
+    """Raise ValueError, saying where, if ``path`` comes nearer to a singularity than :data:`SINGULARITY_MARGIN`.
+
+    The margins are sampled at ``n`` points; each local minimum below four times the margin is refined by a
+    bounded scalar minimization between its neighbours (the margin falls like the square root of the distance
+    to the boundary of the reachable set, so a path can dip close to it between two samples).
+    """
+    s = np.linspace(0.0, path.length, n)
+    serial, parallel = _margin(robot, path.poly(s))
+    for values, kind in ((serial, "serial"), (parallel, "parallel")):
+        lows = [k for k in range(n) if values[k] <= values[max(k - 1, 0)] and values[k] <= values[min(k + 1, n - 1)]]
+        for k in (k for k in lows if values[k] < 4 * SINGULARITY_MARGIN):
+            where, value = s[k], values[k]
+            if 0 < k < n - 1:
+                pick = 0 if kind == "serial" else 1
+                best = minimize_scalar(
+                    lambda x: float(_margin(robot, path.poly(np.array([x])))[pick][0]),
+                    bounds=(s[k - 1], s[k + 1]),
+                    method="bounded",
+                    options={"xatol": 1e-12 * max(path.length, 1.0)},
+                )
+                if best.fun < value:
+                    where, value = float(best.x), float(best.fun)
+            if value < SINGULARITY_MARGIN:
+                _singular(robot, path, where, value, kind)
+
+
+def _singular(robot: DeltaRobot, path: CartesianPath, s: float, value: float, kind: str) -> None:
+    """Raise the ValueError of :func:`_check_regular` for the point ``s`` of ``path``."""
+    p = path.poly(np.array([s]))[0]
+    where = f"at s = {s:.4f} m, P = {p.round(5).tolist()}"
+    if kind == "serial":
+        try:
+            legs = np.abs(robot.singularity_measures(robot.ik(p))["legs"])
+            leg = f"leg {int(np.argmin(legs)) + 1}'s arm and forearm are"
+        except (UnreachableError, np.linalg.LinAlgError):
+            leg = "an arm and its forearm are"
+        what = (
+            f"{leg} {np.degrees(np.arcsin(min(value, 1.0))):.2g} degrees from a straight line "
+            f"(|B_ii| / (L_A L_B) = {value:.2g})"
+        )
+    else:
+        what = f"the three forearms are nearly coplanar (|det A| / L_B^3 = {value:.2g})"
+    raise ValueError(
+        f"the path comes too close to a {kind} singularity {where}: {what}, below the margin "
+        f"{SINGULARITY_MARGIN}; the joint speeds along the path grow without bound there. Keep the path "
+        "farther inside the workspace"
+    )
 
 
 def _quintic_hermite(x: np.ndarray, p: np.ndarray, v: np.ndarray, a: np.ndarray) -> BPoly:
@@ -364,6 +444,13 @@ class JointPath:
 
     Then ``qdot = f' sdot`` (5.2) and ``qddot = f'' sdot² + f' sddot`` (5.3).
 
+    A joint path is refused (``ValueError``, naming where) if the Cartesian path leaves the reachable set
+    (``UnreachableError``) or comes nearer to a singularity than :data:`SINGULARITY_MARGIN` anywhere: at a
+    serial singularity (an arm in line with its forearm, on the boundary of the workspace) ``f'`` is
+    infinite, at a parallel one the robot loses control of its plate. The check samples the path at 1001
+    points and refines every local minimum of the margin, so it does not depend on the grid a timing
+    method takes later.
+
     Examples
     --------
     >>> import numpy as np
@@ -378,6 +465,12 @@ class JointPath:
 
     path: CartesianPath
     robot: DeltaRobot
+
+    def __post_init__(self) -> None:
+        instance(self.path, "path", CartesianPath, "a CartesianPath")
+        instance(self.robot, "robot", DeltaRobot, "a DeltaRobot")
+        self.path._check_curve(self.robot)
+        _check_regular(self.robot, self.path)
 
     @property
     def length(self) -> float:

@@ -38,6 +38,7 @@ from importlib import resources
 import numpy as np
 
 from . import dynamics
+from ._checks import array, count, fraction, nonnegative, number, positive, seed as check_seed
 from .kinematics import _E, PHI, _as_batch, _trilaterate, fk_symbolic, ik_coefficients, ik_roots, ik_symbolic
 
 __all__ = [
@@ -51,6 +52,12 @@ __all__ = [
     "ik_roots",
     "ik_symbolic",
 ]
+
+
+#: the most points :meth:`DeltaRobot.sample_workspace` draws in one call
+MAX_SAMPLES = 1_000_000
+#: the finest grid of :meth:`DeltaRobot.workspace_slice`, points per side
+MAX_GRID = 1001
 
 
 class UnreachableError(ValueError):
@@ -127,17 +134,15 @@ class DeltaRobot:
 
     def __post_init__(self) -> None:
         for name in ("la", "lb", "ra", "rb", "tau_max", "g"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+            positive(getattr(self, name), name)
         for name in ("ma", "mb", "mc", "m_elbow", "im", "payload"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a non-negative finite number, got {v!r}")
-        if not 0.0 <= self.r <= 1.0:
-            raise ValueError(f"r must lie in [0, 1], got {self.r!r}")
+            nonnegative(getattr(self, name), name)
+        fraction(self.r, "r")
         if self.lb <= abs(self.ra - self.rb):
             raise ValueError("lb must exceed |ra - rb|, otherwise the plate cannot hang below the base")
+        ws = array(self.workspace, "workspace", (3, 2))
+        if not np.all(ws[:, 0] < ws[:, 1]):
+            raise ValueError(f"workspace must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {ws.tolist()}")
 
     # ------------------------------------------------------------------ lumped masses (App. A.1)
     @property
@@ -404,19 +409,22 @@ class DeltaRobot:
         Returns a dict with ``cond`` (2-norm condition number of ``J``), ``det_a`` and ``det_b``
         (of Codourey's matrices, each normalised by ``L_B^3`` resp. ``(L_A L_B)^3``, so that they
         are dimensionless): ``det_a -> 0`` is a parallel (assembly) singularity, ``det_b -> 0`` a
-        serial one (an arm aligned with its forearm).
+        serial one (an arm aligned with its forearm); and ``legs``, the three factors of ``det_b``,
+        ``B_ii / (L_A L_B)``: the sine of the angle between leg ``i``'s forearm and the line of its arm.
 
         >>> m = DeltaRobot().singularity_measures([0.0, 0.0, 0.0])
-        >>> bool(1.0 <= m["cond"] < 3.0)
-        True
+        >>> bool(1.0 <= m["cond"] < 3.0), bool(np.isclose(np.prod(m["legs"]), m["det_b"]))
+        (True, True)
         """
         a, b = self.constraint_matrices(theta)
         jac = np.linalg.solve(a, b)
-        return {
-            "cond": np.linalg.cond(jac),
-            "det_a": np.linalg.det(a) / self.lb**3,
-            "det_b": np.linalg.det(b) / (self.la * self.lb) ** 3,
-        }
+        legs, det_a = self._margins(a, b)
+        return {"cond": np.linalg.cond(jac), "det_a": det_a, "det_b": np.prod(legs, axis=-1), "legs": legs}
+
+    def _margins(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``B_ii / (L_A L_B)`` of every leg and ``det A / L_B^3`` from Codourey's matrices (see
+        :meth:`singularity_measures`)."""
+        return np.einsum("...ii->...i", b) / (self.la * self.lb), np.linalg.det(a) / self.lb**3
 
     # ------------------------------------------------------------------ workspace (Table 3.1)
     @cached_property
@@ -436,7 +444,7 @@ class DeltaRobot:
         Parameters
         ----------
         n : int
-            Number of points wanted.
+            Number of points wanted, at most :data:`MAX_SAMPLES`.
         seed : int
             Seed of the random generator.
         box : bool
@@ -451,7 +459,8 @@ class DeltaRobot:
         >>> bool(DeltaRobot().is_reachable(pts).all())
         True
         """
-        rng = np.random.default_rng(seed)
+        n = count(n, "n", 1, MAX_SAMPLES, "sample in batches")
+        rng = np.random.default_rng(check_seed(seed))
         if box:
             lo, hi = self._ws[:, 0], self._ws[:, 1]
         else:
@@ -459,18 +468,25 @@ class DeltaRobot:
             lo = np.array([-reach, -reach, -(self.la + self.lb)])
             hi = np.array([reach, reach, 0.0])
         out = []
-        while sum(len(o) for o in out) < n:
+        for _ in range(100):
             cand = rng.uniform(lo, hi, size=(max(4 * n, 64), 3))
             out.append(cand[self.is_reachable(cand)])
-        return np.concatenate(out)[:n]
+            if sum(len(o) for o in out) >= n:
+                return np.concatenate(out)[:n]
+        raise ValueError(f"the box {np.stack([lo, hi], axis=1).tolist()} holds almost no reachable point")
 
     def workspace_slice(self, z: float, n: int = 101, half_width: float | None = None) -> dict:
         """Reachability and conditioning on the horizontal plane ``z`` (for maps and plots).
 
+        The grid has ``n x n`` points (``2 <= n <=`` :data:`MAX_GRID`) on the square of half-width
+        ``half_width`` (default: the reach of an arm and its forearm).
+
         Returns a dict with grids ``x``, ``y`` (n x n), ``reachable`` (bool), ``cond`` (condition
         number of J, NaN where unreachable) and ``theta`` ((n, n, 3), NaN where unreachable).
         """
-        hw = half_width if half_width is not None else self.la + self.lb + self.ra - self.rb
+        z = number(z, "z")
+        n = count(n, "n", 2, MAX_GRID, "a finer grid than the screen's pixels shows nothing more")
+        hw = positive(half_width, "half_width") if half_width is not None else self.la + self.lb + self.ra - self.rb
         xs = np.linspace(-hw, hw, n)
         x, y = np.meshgrid(xs, xs)
         pts = np.stack([x.ravel(), y.ravel(), np.full(x.size, z)], axis=1)

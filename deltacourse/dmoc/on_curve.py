@@ -21,7 +21,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..nlp import Variables
+from ..nlp import Variables, ipopt_solver
 from .discrete import DiscreteMechanics, _mechanics, discrete_inverse_dynamics
 from .solution import (
     _BOUND_SHRINK,
@@ -506,7 +506,7 @@ def _window_program(sys: DiscreteMechanics, n: int, degree: int, equal_steps: bo
     jac_g = _window_jacobian(z, motion, constraints, _over_intervals(tangents, n, intervals))
     opts["jac_g"] = ca.Function("jac_g", [z, p], jac_g, ["x", "p"], ["g", "jac_g_x"])
     nlp = {"x": z, "p": p, "f": ca.sum2(H) / par["t_guess"], "g": g}
-    return _WindowProgram(ca.nlpsol("dmoc_on_path", "ipopt", nlp, opts), _window_parameters(n, dof, degree))
+    return _WindowProgram(ipopt_solver("dmoc_on_path", nlp, opts), _window_parameters(n, dof, degree))
 
 
 def _window_jacobian(z, motion, constraints, tangents) -> list:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..nlp import options_key
+from ..nlp import call_solver, ipopt_solver, options_key
 from .discrete import DiscreteMechanics, del_residuals
 
 __all__ = ["DMOCSolution", "DEFAULT_IPOPT_OPTIONS"]
@@ -123,7 +123,7 @@ def _options_key(user: Mapping | None) -> tuple | None:
 def _run_ipopt(x, f, g, x0, lbx, ubx, ipopt_options):
     """Build and call IPOPT; return (x*, stats, build_time, solve_time)."""
     t0 = time.perf_counter()
-    solver = ca.nlpsol("dmoc", "ipopt", {"x": x, "f": f, "g": g}, _ipopt_options(ipopt_options))
+    solver = ipopt_solver("dmoc", {"x": x, "f": f, "g": g}, _ipopt_options(ipopt_options))
     xs, stats, solve_time = _call_ipopt(solver, x0, lbx, ubx)
     return xs, stats, time.perf_counter() - t0 - solve_time, solve_time
 
@@ -131,7 +131,7 @@ def _run_ipopt(x, f, g, x0, lbx, ubx, ipopt_options):
 def _call_ipopt(solver: ca.Function, x0, lbx, ubx, p=None):
     """Call a built IPOPT solver (equality constraints ``g = 0``, parameters ``p``); return (x*, stats, solve_time)."""
     t0 = time.perf_counter()
-    res = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, p=np.zeros(0) if p is None else p)
+    res = call_solver(solver, x0=x0, lbx=lbx, ubx=ubx, lbg=0.0, ubg=0.0, p=np.zeros(0) if p is None else p)
     solve_time = time.perf_counter() - t0
     return np.array(res["x"]).ravel(), solver.stats(), solve_time
 

@@ -48,7 +48,7 @@ import casadi as ca
 import numpy as np
 
 from ..dmoc import DEFAULT_IPOPT_OPTIONS, _ipopt_options
-from ..nlp import Variables, options_key
+from ..nlp import Variables, call_solver, ipopt_solver, options_key
 from ..planning import hull_support_terms
 from ..robot import DeltaRobot
 from .guesses import _init_lines
@@ -154,7 +154,7 @@ class SPPTONLP:
         (unless the options set ``mu_init``); the derivatives are the functions of :attr:`solver`, in its
         options (no new build)."""
         options = {**self.options, "ipopt": {"mu_init": WARM_MU_INIT, **self.options.get("ipopt", {})}}
-        return ca.nlpsol("sppto_warm", "ipopt", self.solver.oracle(), options)
+        return ipopt_solver("sppto_warm", self.solver.oracle(), options)
 
 
 def _build(
@@ -194,7 +194,7 @@ def _build(
     g_other = ca.vertcat(ca.SX(0, 1), *(g for g, _, _ in groups))
     program, derivatives = _functions(robot, intervals, _flat_functions(x, par, f, g_other))
     options = {**_ipopt_options({**DEFAULT_SPPTO_IPOPT_OPTIONS, **dict(opts)}), **derivatives}
-    solver = ca.nlpsol("sppto", "ipopt", program, options)
+    solver = ipopt_solver("sppto", program, options)
     zero = np.zeros(intervals.size)  # the DEL equations are equalities
     lbg = np.concatenate([zero, *(lb for _, lb, _ in groups)])
     ubg = np.concatenate([zero, *(ub for _, _, ub in groups)])
@@ -458,7 +458,8 @@ def _run_ipopt(nlp: SPPTONLP, problem: SPPTOProblem, guess: SPPTOGuess) -> _Run:
     solver = nlp.warm_solver if guess.warm else nlp.solver
     t0 = time.perf_counter()
     try:
-        res = solver(
+        res = call_solver(
+            solver,
             x0=x0,
             lbx=lbx,
             ubx=ubx,

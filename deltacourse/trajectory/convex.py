@@ -23,11 +23,16 @@ import casadi as ca
 import numpy as np
 from scipy import sparse
 
+from ..nlp import call_solver, ipopt_solver
 from ..path_dynamics import PathDynamics
 from ..robot import DeltaRobot
-from .result import Trajectory, assemble_trajectory, check_count
+from .phaseplane import _on_grid as phase_plane_on_grid
+from .result import Trajectory, assemble_trajectory, check_count, refuted
 
-__all__ = ["convex_topp"]
+__all__ = ["convex_topp", "MAX_CONVEX_NODES"]
+
+#: the most intervals of :func:`convex_topp` (IPOPT takes some seconds there)
+MAX_CONVEX_NODES = 10_000
 
 #: IPOPT's settings: quiet, a tight tolerance (the problem is convex, IPOPT converges fast)
 _IPOPT = {
@@ -127,7 +132,7 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
     robot : DeltaRobot
     path : CartesianPath or JointPath
     n : int
-        Number of intervals (at least 2).
+        Number of intervals, ``2 <= n <=`` :data:`MAX_CONVEX_NODES`.
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
 
@@ -158,7 +163,7 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
     >>> bool(abs(traj.total_time / phase_plane(robot, path, n=40).total_time - 1) < 1e-6)
     True
     """
-    n = check_count(n, "n", 1)
+    n = check_count(n, "n", 1, MAX_CONVEX_NODES, "the phase plane solves the same discrete model on more nodes")
     if n < 2:
         raise ValueError(
             "convex_topp needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
@@ -170,8 +175,8 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
         k = int(np.argmin(xmax[1:-1])) + 1
         raise ValueError(f"the path cannot be traversed: the velocity limit curve touches zero at s = {pd.s[k]:.4f} m")
     nlp, z0, (lbz, ubz, lbg, ubg), (b_ref, a_ref, _) = _program(pd)
-    solver = ca.nlpsol("convex_topp", "ipopt", nlp, _IPOPT)
-    sol = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=lbg, ubg=ubg)
+    solver = ipopt_solver("convex_topp", nlp, _IPOPT)
+    sol = call_solver(solver, x0=z0, lbx=lbz, ubx=ubz, lbg=lbg, ubg=ubg)
     stats = solver.stats()
     z = np.asarray(sol["x"], dtype=float).ravel()
     b = np.concatenate([[0.0], np.maximum(b_ref * z[: n - 1], 0.0), [0.0]])
@@ -180,4 +185,17 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None) -> Trajecto
     converged = bool(stats.get("success", False))
     info = {"b": b, "a": a, "iterations": int(stats.get("iter_count", -1)), "return_status": status}
     message = f"IPOPT: {status} after {info['iterations']} iterations"
-    return assemble_trajectory("convex-topp", pd, np.sqrt(b), info, message=message, converged=converged)
+    traj = assemble_trajectory("convex-topp", pd, np.sqrt(b), info, message=message, converged=converged)
+    return refuted(traj, _slower_than_the_phase_plane(pd, traj)) if traj.converged else traj
+
+
+def _slower_than_the_phase_plane(pd: PathDynamics, traj: Trajectory) -> str:
+    """Why ``traj`` is not the optimum of its grid ("" if it may be): the phase plane's greedy sweep solves the same
+    discrete model with an admissible motion, so the optimum is never slower (1e-6 for rounding)."""
+    try:
+        greedy = phase_plane_on_grid(pd).total_time
+    except ValueError:  # the sweep finds no motion on these nodes: nothing to compare with
+        return ""
+    if traj.total_time > greedy * (1 + 1e-6):
+        return f"its time {traj.total_time:.6g} s is above the phase plane's {greedy:.6g} s on the same nodes"
+    return ""

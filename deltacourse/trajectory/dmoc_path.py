@@ -17,13 +17,15 @@ import numpy as np
 
 from ..dmoc import DiscreteMechanics, DMOCSolution, discretize, solve_fixed_nodes, solve_on_path
 from ..dmoc.solution import _increasing_nodes, _limit_vector
+from .._checks import option
 from ..dynamics import lagrangian_symbolic
 from ..path_dynamics import PathDynamics, acceleration_bounds, as_joint_path, torque_limits
 from ..robot import DeltaRobot
+from .phaseplane import _on_grid as phase_plane_on_grid
 from .phaseplane import phase_plane
-from .result import Trajectory, assemble_trajectory, check_count
+from .result import Trajectory, assemble_trajectory, check_count, refuted
 
-__all__ = ["dmoc"]
+__all__ = ["dmoc", "MAX_DMOC_NODES", "DMOC_TIME_TOLERANCE"]
 
 #: IPOPT settings of the free-node DMOC besides :data:`deltacourse.dmoc.DEFAULT_IPOPT_OPTIONS`: the Hessian
 #: of the Lagrangian approximated by L-BFGS. The exact Hessian of the DEL equations holds third derivatives
@@ -41,6 +43,12 @@ FREE_NODES_IPOPT_OPTIONS: dict = {
 
 #: IPOPT's statuses of a solved program
 _IPOPT_SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+#: the most intervals of :func:`dmoc` (some seconds to build and solve)
+MAX_DMOC_NODES = 1000
+#: how far below the phase plane's time on the fine grid of the check a converged DMOC time may lie: a coarse
+#: discretization that is faster than that moves faster than the robot can follow between its nodes
+DMOC_TIME_TOLERANCE = 0.05
 
 
 def dmoc(
@@ -73,7 +81,8 @@ def dmoc(
     robot : DeltaRobot
     path : CartesianPath or JointPath
     n : int
-        Number of intervals (at least 3).
+        Number of intervals, at most :data:`MAX_DMOC_NODES`; at least 4 (with 3 the equations fix every
+        unknown, except with ``equal_steps=False`` or node torques).
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
     warm_start : bool
@@ -88,8 +97,11 @@ def dmoc(
     Returns
     -------
     Trajectory
-        ``method = "dmoc"``; ``converged`` and ``message`` from IPOPT; ``info["solution"]`` holds the
-        raw solution, ``info["nodes"]`` the choice.
+        ``method = "dmoc"``; ``converged`` and ``message`` from IPOPT, and ``converged=False`` with the
+        reason if the result fails its checks: those of every timing method at the nodes, and a time at most
+        :data:`DMOC_TIME_TOLERANCE` below the phase plane's on ``10 max(50, n)`` intervals (DMOC's own
+        discretization, coarser, can be faster than the robot). ``info["solution"]`` holds the raw
+        solution, ``info["nodes"]`` the choice.
 
     Examples
     --------
@@ -101,32 +113,67 @@ def dmoc(
     >>> free.converged, bool(abs(free.total_time / ref.total_time - 1) < 0.01)
     (True, True)
     """
-    n = check_count(n, "n", 3)
-    if nodes not in ("free", "fixed"):
-        raise ValueError(f"nodes must be 'free' or 'fixed', got {nodes!r}")
+    n = check_count(n, "n", 3, MAX_DMOC_NODES, "the phase plane times a path on far more nodes; compare with it")
+    option(nodes, "nodes", ("free", "fixed"))
+    _enough_freedom(n, nodes, kw)
     jp = as_joint_path(robot, path)
     tmin, tmax = torque_limits(robot, tau_max)
     # the limits must hold the robot on this grid, ten points per interval and at least 500 (PathDynamics raises
-    # otherwise); the warm start's timing comes from it
+    # otherwise); the phase plane's timing on it is the warm start and the yard-stick of the result's time
     grid = max(50, n) * 10
+    pd = PathDynamics.on_grid(robot, jp, grid, tmax)
+    try:
+        ref = phase_plane_on_grid(pd)
+    except ValueError:  # no motion on the grid of the check: DMOC is left to find out for itself
+        ref = None
     if nodes == "free":
         wrong = sorted(set(kw) - {"equal_steps", "max_rounds", "ipopt_options"})
         if wrong:
             raise ValueError(f"dmoc(nodes='free') takes no {', '.join(wrong)}")
+        if warm_start and ref is None:
+            phase_plane_on_grid(pd)  # raises why the path cannot be traversed
         if warm_start:
-            ref = phase_plane(robot, jp, n=grid, tau_max=tmax)  # on the grid of the check
             kw["timing"], kw["torques"] = (ref.t, ref.s), ref.tau
-        else:
-            PathDynamics.on_grid(robot, jp, grid, tmax)
         sol = _solve_free(robot, jp, n, tau_max=tmax, **kw)
         s = np.asarray(sol.s, dtype=float)
     else:
-        PathDynamics.on_grid(robot, jp, grid, tmax)
         s = np.linspace(0.0, jp.length, n + 1)
         if warm_start and "h_guess" not in kw:
             kw["h_guess"] = np.diff(phase_plane(robot, jp, n=n, tau_max=tmax).t)
         sol = _solve_fixed(robot, jp, s, tau_max=tmax, **kw)
-    return _as_trajectory(robot, jp, s, sol, tmax, nodes)
+    traj = _as_trajectory(robot, jp, s, sol, tmax, nodes)
+    return refuted(traj, _faster_than_the_robot(traj, ref)) if traj.converged else traj
+
+
+def _enough_freedom(n: int, nodes: str, kw: dict) -> None:
+    """Refuse an ``n`` whose DMOC equations leave no unknown free to minimize the time.
+
+    The DEL equations at the ``n - 1`` interior nodes and the two conditions of rest are ``3 (n + 1)``
+    equations. The unknowns: with free nodes ``n - 1`` places, ``3 n`` torques and one step (or ``n``);
+    with fixed nodes ``3 n`` interval torques (or ``3 (n + 1)`` node torques) and ``n`` steps.
+    """
+    if nodes == "free":
+        unknowns = (n - 1) + 3 * n + (1 if kw.get("equal_steps", True) else n)
+    else:
+        unknowns = (3 * (n + 1) if kw.get("controls", "interval") == "node" else 3 * n) + n
+    if unknowns - 3 * (n + 1) < 1:
+        raise ValueError(
+            f"dmoc(nodes={nodes!r}) with n = {n} intervals has {unknowns} unknowns and {3 * (n + 1)} equations: "
+            "nothing is left to minimize the time (the equations alone fix the motion); take n >= 4"
+        )
+
+
+def _faster_than_the_robot(traj: Trajectory, ref: Trajectory | None) -> str:
+    """Why a converged DMOC time is not to be trusted ("" if it is): more than :data:`DMOC_TIME_TOLERANCE`
+    below the phase plane's time on the grid of the check, which approaches the true minimum time."""
+    if ref is None or traj.total_time >= (1 - DMOC_TIME_TOLERANCE) * ref.total_time:
+        return ""
+    return (
+        f"its time {traj.total_time:.4g} s is {100 * (1 - traj.total_time / ref.total_time):.1f} % below the phase "
+        f"plane's {ref.total_time:.4g} s on {len(ref.s) - 1} intervals, more than the {100 * DMOC_TIME_TOLERANCE:g} % "
+        "a discretization may gain: this discrete motion is faster than the robot can follow between its nodes; "
+        "take more intervals"
+    )
 
 
 def _as_trajectory(robot: DeltaRobot, jp, s: np.ndarray, sol, tmax: np.ndarray, nodes: str) -> Trajectory:

@@ -10,12 +10,31 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..path_dynamics import PathDynamics, as_joint_path
+from .._checks import fraction, limits, work
+from ..path_dynamics import _FEWER_NODES, MAX_NODES, PathDynamics, as_joint_path
 from ..robot import DeltaRobot
 from .phaseplane import phase_plane
 from .result import Trajectory, assemble_trajectory, check_count
 
-__all__ = ["dp_path", "bellman", "velocity_grid", "velocity_ok"]
+__all__ = ["dp_path", "bellman", "velocity_grid", "velocity_ok", "MAX_TRANSITIONS"]
+
+#: the most transitions ``n_s n_v²`` of :func:`dp_path` (some seconds); :func:`~deltacourse.trajectory.dp_joint`,
+#: which solves more per transition, allows a tenth of them
+MAX_TRANSITIONS = 100_000_000
+
+
+def grid_size(n_s, n_v, limit: float) -> tuple[int, int]:
+    """The checked sizes of a dynamic program: ``1 <= n_s <= MAX_NODES``, ``n_v >= 2``, ``n_s n_v² <= limit``."""
+    n_s = check_count(n_s, "n_s", 1, MAX_NODES, _FEWER_NODES)
+    n_v = check_count(n_v, "n_v", 2)
+    work(
+        n_s * float(n_v) ** 2,
+        f"the grid of n_s x n_v x n_v = {n_s} x {n_v} x {n_v} transitions",
+        limit,
+        "take fewer velocity values n_v (the time converges like the square of the grid's step, and the phase "
+        "plane gives the grid's optimum of time on far more nodes)",
+    )
+    return n_s, n_v
 
 
 def velocity_grid(sdot_max, vlc: np.ndarray, n_v: int, reachable=None) -> np.ndarray:
@@ -68,13 +87,11 @@ def bellman(stage_cost, n_s: int, n_v: int):
     return idx, float(cost_to_go[0])
 
 
-def velocity_ok(dq: np.ndarray, v: np.ndarray, joint_velocity_max) -> np.ndarray:
-    """(n_nodes, n_v) mask: joint velocities ``f' sdot`` within their limits."""
+def velocity_ok(dq: np.ndarray, v: np.ndarray, joint_velocity_max, name: str = "joint_velocity_max") -> np.ndarray:
+    """(n_nodes, n_v) mask: joint velocities ``f' sdot`` within their limits (the argument called ``name``)."""
     if joint_velocity_max is None:
         return np.ones((len(dq), len(v)), dtype=bool)
-    qd_max = np.broadcast_to(np.asarray(joint_velocity_max, dtype=float), (3,))
-    if not (np.all(np.isfinite(qd_max)) and np.all(qd_max > 0)):
-        raise ValueError(f"joint velocity limits must be positive and finite, got {joint_velocity_max!r}")
+    qd_max = limits(joint_velocity_max, name)
     return np.all(np.abs(dq[:, None, :] * v[None, :, None]) <= qd_max * (1 + 1e-12), axis=2)
 
 
@@ -110,7 +127,8 @@ def dp_path(
     n_s : int
         Number of intervals along the path.
     n_v : int
-        Number of pseudo-velocity values (including 0 and ``sdot_max``).
+        Number of pseudo-velocity values (including 0 and ``sdot_max``); ``n_s n_v²`` at most
+        :data:`MAX_TRANSITIONS`.
     sdot_max : float, "vlc" or None
         Top of the velocity grid in m/s. None (default): the highest pseudo-velocity that an admissible
         motion from rest to rest reaches on these nodes (the peak of the phase-plane solution; no
@@ -150,10 +168,8 @@ def dp_path(
     >>> bool(gentle.info["effort"] < fast.info["effort"] and gentle.total_time > fast.total_time)
     True
     """
-    n_s = check_count(n_s, "n_s", 1)
-    n_v = check_count(n_v, "n_v", 2)
-    if not (np.isfinite(weight) and 0.0 <= weight <= 1.0):
-        raise ValueError(f"weight must lie in [0, 1], got {weight!r}")
+    n_s, n_v = grid_size(n_s, n_v, MAX_TRANSITIONS)
+    weight = fraction(weight, "weight")
     jp = as_joint_path(robot, path)
     pd = PathDynamics.on_grid(robot, jp, n_s, tau_max)
     m, c, g, tmin, tmax, dq = pd.mu, pd.nu, pd.gamma, pd.tau_min, pd.tau_max, pd.dq

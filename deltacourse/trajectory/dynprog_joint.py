@@ -12,10 +12,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._checks import fraction, option
 from ..dynamics import inverse_dynamics
-from ..path_dynamics import PathDynamics, as_joint_path
+from ..path_dynamics import _FEWER_NODES, MAX_NODES, PathDynamics, as_joint_path
 from ..robot import DeltaRobot
-from .dynprog import _reachable_peak, bellman, velocity_grid, velocity_ok
+from .dynprog import MAX_TRANSITIONS, _reachable_peak, bellman, grid_size, velocity_grid, velocity_ok
 from .result import Trajectory, assemble_trajectory, check_count
 
 __all__ = ["dp_joint", "select_reference_joint"]
@@ -57,7 +58,7 @@ def select_reference_joint(robot: DeltaRobot, path, n: int = 50) -> tuple[int, n
     >>> joint == int(np.argmin(sums)) + 1
     True
     """
-    n = check_count(n, "n", 1)
+    n = check_count(n, "n", 1, MAX_NODES, _FEWER_NODES)
     jp = as_joint_path(robot, path)
     return _criterion(jp.q(np.linspace(0.0, jp.length, n + 1)))
 
@@ -196,21 +197,18 @@ def dp_joint(
     >>> bool(literal.info["start_jump"] > 0.01)
     True
     """
-    n_s = check_count(n_s, "n_s", 1)
-    n_v = check_count(n_v, "n_v", 2)
-    if at_turning not in ("path", "reject"):
-        raise ValueError(f"at_turning must be 'path' or 'reject', got {at_turning!r}")
-    if other_joints not in ("path", "thesis", "thesis-literal"):
-        raise ValueError(f"other_joints must be 'path', 'thesis' or 'thesis-literal', got {other_joints!r}")
-    if not (np.isfinite(clock_tol) and 0.0 <= clock_tol < 1.0):
-        raise ValueError(f"clock_tol must lie in [0, 1), got {clock_tol!r}")
+    n_s, n_v = grid_size(n_s, n_v, MAX_TRANSITIONS / 10)
+    option(reference, "reference", (1, 2, 3, "all", None))
+    option(at_turning, "at_turning", ("path", "reject"))
+    option(other_joints, "other_joints", ("path", "thesis", "thesis-literal"))
+    clock_tol = fraction(clock_tol, "clock_tol", high_open=True)
     jp = as_joint_path(robot, path)
     pd = PathDynamics.on_grid(robot, jp, n_s, tau_max)
     v = velocity_grid(sdot_max, pd.vlc, n_v, _reachable_peak(robot, jp, n_s, pd.tau_max))
     grid = _JointGrid(
         pd=pd,
         v=v,
-        vel_ok=velocity_ok(pd.dq, v, qdot_max),
+        vel_ok=velocity_ok(pd.dq, v, qdot_max, "qdot_max"),
         other_joints=other_joints,
         clock_tol=float(clock_tol),
         at_turning=at_turning,
@@ -221,8 +219,6 @@ def dp_joint(
         return _fastest_reference(grid)
     if reference is None:
         reference = _criterion(pd.q)[0]
-    if isinstance(reference, bool) or reference not in (1, 2, 3):
-        raise ValueError(f"reference must be 1, 2, 3, 'all' or None, got {reference!r}")
     return _dp_joint_one(int(reference), grid)
 
 

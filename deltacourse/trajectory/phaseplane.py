@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..path_dynamics import PathDynamics, time_from_nodes
+from ..path_dynamics import _FEWER_NODES, MAX_NODES, PathDynamics, time_from_nodes
 from ..robot import DeltaRobot
 from .result import Trajectory, assemble_trajectory, check_count
 
@@ -152,7 +152,7 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     robot : DeltaRobot
     path : CartesianPath or JointPath
     n : int
-        Number of intervals.
+        Number of intervals, ``2 <= n <=`` :data:`~deltacourse.path_dynamics.MAX_NODES`.
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
 
@@ -185,13 +185,17 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None) -> Trajector
     ...
     ValueError: the torque limits cannot hold the robot on this path: at s = 0.0000 m joint 2 needs -0.709 N m ...
     """
-    n = check_count(n, "n", 1)
+    n = check_count(n, "n", 1, MAX_NODES, _FEWER_NODES)
     if n < 2:
         raise ValueError(
             "phase_plane needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
             "constant, so a motion that starts and ends at rest never moves (its time is infinite)"
         )
-    pd = PathDynamics.on_grid(robot, path, n, tau_max)
+    return _on_grid(PathDynamics.on_grid(robot, path, n, tau_max))
+
+
+def _on_grid(pd: PathDynamics) -> Trajectory:
+    """:func:`phase_plane` on the nodes of ``pd``."""
     s, xmax = pd.s, pd.vlc_squared
     if np.min(xmax[1:-1]) <= 0.0:
         k = int(np.argmin(xmax[1:-1])) + 1

@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._checks import count as check_count
 from ..path_dynamics import PathDynamics, time_from_nodes
 from ..paths import JointPath
 
-__all__ = ["Trajectory", "assemble_trajectory", "check_count"]
+__all__ = ["Trajectory", "assemble_trajectory", "check_count", "refuted", "NODE_TORQUE_TOLERANCE"]
+
+#: a trajectory whose torques at its nodes exceed the limits by more than this share is not called converged
+NODE_TORQUE_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,7 +44,9 @@ class Trajectory:
     reference : int or None
         ``dp-joint`` only: the reference joint (1, 2 or 3).
     converged : bool
-        False if the method did not finish normally (see ``message``).
+        False if the method did not finish normally, or if its result fails the method's own checks
+        (see ``message``): every value finite, the time increasing, the torques at the nodes within
+        ``(1 +`` :data:`NODE_TORQUE_TOLERANCE` ``) tau_max``, and the checks of the method.
     message : str
         What happened, in words.
     info : dict
@@ -71,13 +77,6 @@ class Trajectory:
         return len(self.s) - 1
 
 
-def check_count(value, name: str, minimum: int) -> int:
-    """``value`` as an int, or ValueError if it is not an integer ``>= minimum``."""
-    if isinstance(value, bool) or int(value) != value or int(value) < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
 def assemble_trajectory(
     method: str,
     pd: PathDynamics,
@@ -95,7 +94,8 @@ def assemble_trajectory(
     Unless the method gives its own, the times follow from (5.30), the accelerations from (5.29) and
     the torques from (5.6) with each interval's acceleration (:meth:`PathDynamics.node_torques`).
     ``info`` gains ``effort``, ``∫ Σ (tau_i / tau_max_i)² dt`` (per interval the mean of the two ends),
-    and ``tau_max``.
+    and ``tau_max``. A result that fails the checks at the nodes (:attr:`Trajectory.converged`) comes back
+    with ``converged=False`` and the reason appended to ``message``.
     """
     s, tmax = pd.s, pd.tau_max
     node_tau, sdd = pd.node_torques(sdot)
@@ -106,7 +106,7 @@ def assemble_trajectory(
     info = dict(info)
     info.setdefault("effort", float(np.sum(np.diff(t) * 0.5 * (u2[:-1] + u2[1:]))))
     info.setdefault("tau_max", tmax)
-    return Trajectory(
+    traj = Trajectory(
         total_time=float(t[-1]),
         t=t,
         s=s,
@@ -122,3 +122,30 @@ def assemble_trajectory(
         info=info,
         path=pd.path,
     )
+    return refuted(traj, _node_fault(traj, tmax)) if converged else traj
+
+
+def _node_fault(traj: Trajectory, tmax: np.ndarray) -> str:
+    """What is wrong with a trajectory at its nodes ("" if nothing): non-finite values, a clock that runs
+    backwards, torques beyond the limits by more than :data:`NODE_TORQUE_TOLERANCE`."""
+    parts = (traj.t, traj.sdot, traj.theta, traj.tau, [traj.total_time])
+    if not all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in parts):
+        return "its result has non-finite values"
+    if not (traj.total_time > 0 and np.all(np.diff(traj.t) >= 0)):
+        return f"its time stamps do not increase from 0 to a positive total time ({traj.total_time:g} s)"
+    ratio = np.abs(traj.tau) / tmax
+    k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    if ratio[k, i] > 1 + NODE_TORQUE_TOLERANCE:
+        return (
+            f"the torque of joint {i + 1} at node {k} (s = {traj.s[k]:.4f} m) is {ratio[k, i]:.6g} times its "
+            f"limit (allowed: 1 + {NODE_TORQUE_TOLERANCE:g})"
+        )
+    return ""
+
+
+def refuted(traj: Trajectory, fault: str) -> Trajectory:
+    """``traj`` with ``converged=False`` and ``fault`` added to its message (as it is if ``fault`` is empty)."""
+    if not fault:
+        return traj
+    message = f"{traj.message}; but {fault}" if traj.message else fault
+    return replace(traj, converged=False, message=message)
