@@ -44,6 +44,7 @@ __all__ = [
     "positive",
     "nonnegative",
     "fraction",
+    "interval",
     "array",
     "point",
     "points",
@@ -108,15 +109,15 @@ def count(value: Any, name: str, minimum: int = 0, maximum: int | None = None, a
 
 
 def work(amount: float, what: str, limit: float, advice: str) -> None:
-    """Refuse a computation whose size, a product of several arguments, exceeds ``limit``.
+    """Refuse a computation whose size, often a product of several arguments, exceeds ``limit``.
 
-    >>> work(2e9, "the grid of n_s x n_v x n_v transitions", 1e8, "take fewer velocity values")
+    >>> work(2.5e9, "the number of transitions n_s x n_v x n_v", 1e8, "take fewer velocity values")
     Traceback (most recent call last):
     ...
-    ValueError: the grid of n_s x n_v x n_v transitions has 2e+09 entries, more than the 1e+08 allowed: take fewer velocity values
+    ValueError: the number of transitions n_s x n_v x n_v is 2.5e+09, more than the 1e+08 allowed: take fewer velocity values
     """
     if not amount <= limit:
-        raise ValueError(f"{what} has {amount:.3g} entries, more than the {limit:.3g} allowed: {advice}")
+        raise ValueError(f"{what} is {amount:.3g}, more than the {limit:.3g} allowed: {advice}")
 
 
 def _interval(low, high, low_open: bool, high_open: bool) -> str:
@@ -174,6 +175,20 @@ def nonnegative(value: Any, name: str) -> float:
 def fraction(value: Any, name: str, high_open: bool = False) -> float:
     """A finite number in [0, 1] (``[0, 1)`` with ``high_open``)."""
     return number(value, name, low=0.0, high=1.0, high_open=high_open)
+
+
+def interval(value: Any, name: str, low: float = 0.0) -> tuple[float, float]:
+    """A pair ``(lower, upper)`` of finite numbers with ``low < lower < upper`` (bounds of a step, say).
+
+    >>> interval((0.1, 0.01), "h_bounds")
+    Traceback (most recent call last):
+    ...
+    ValueError: h_bounds must be a pair (lower, upper) with 0 < lower < upper < inf, got (0.1, 0.01)
+    """
+    a = _floats(value)
+    if a is None or a.shape != (2,) or not (np.all(np.isfinite(a)) and low < a[0] < a[1]):
+        raise ValueError(f"{name} must be a pair (lower, upper) with {low:g} < lower < upper < inf, got {shown(value)}")
+    return float(a[0]), float(a[1])
 
 
 def _floats(value: Any) -> np.ndarray | None:
@@ -323,7 +338,14 @@ def seed(value: Any, name: str = "seed") -> Any:
     """
     if value is None or isinstance(value, (np.random.Generator, np.random.SeedSequence, np.random.BitGenerator)):
         return value
-    v = _real(value)
-    if v is None or not math.isfinite(v) or v != int(v) or v < 0:
+    if isinstance(value, (list, tuple)) and value and all(_whole(v) for v in value):
+        return [int(v) for v in value]
+    if not _whole(value):
         raise ValueError(f"{name} must be None, an integer >= 0 or a numpy Generator, got {shown(value)}")
-    return int(v)
+    return int(value)
+
+
+def _whole(value: Any) -> bool:
+    """An integer >= 0, or a float that is one."""
+    v = _real(value)
+    return v is not None and math.isfinite(v) and v == int(v) and v >= 0

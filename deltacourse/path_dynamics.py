@@ -318,7 +318,7 @@ class PathDynamics:
         already needs more torque than allowed (then no motion is admissible).
         """
         s = array(np.atleast_1d(s), "s", (None,), 1, "nodes")
-        work(len(s), "the dynamics of the path at s", MAX_POINTS, "evaluate fewer points, or in batches")
+        work(len(s), "the number of points in s", MAX_POINTS, "evaluate the dynamics at fewer points, or in batches")
         tmin, tmax = torque_limits(robot, tau_max)
         jp = as_joint_path(robot, path)
         return cls.from_values(robot, s, *jp.derivatives(s), (tmin, tmax), hold, path=jp)

@@ -21,14 +21,17 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from .._checks import array, count, interval, nonnegative, option, shown
 from ..nlp import Variables, ipopt_solver
 from .discrete import DiscreteMechanics, _mechanics, discrete_inverse_dynamics
 from .solution import (
     _BOUND_SHRINK,
     DMOCSolution,
     _call_ipopt,
+    _enough_freedom,
     _frozen,
     _increasing_nodes,
+    _intervals,
     _ipopt_options,
     _limit_vector,
     _options_key,
@@ -165,18 +168,16 @@ def solve_fixed_nodes(
     >>> sol.converged, round(sol.total_time, 6)
     (True, 2.0)
     """
-    qa = np.asarray(q_nodes, dtype=float)
-    if qa.ndim != 2 or qa.shape[0] < 3 or not np.all(np.isfinite(qa)):
-        raise ValueError(f"q_nodes must be finite with shape (n+1, dof), n >= 2, got {np.shape(q_nodes)}")
-    n, dof = qa.shape[0] - 1, qa.shape[1]
+    qa = array(q_nodes, "q_nodes", (None, None), 3, "nodes (n >= 2 intervals)")
+    n, dof = _intervals(qa.shape[0] - 1, "the number of intervals of q_nodes"), qa.shape[1]
     sys = _mechanics(lagrangian, dof)
     tmax = _limit_vector(u_max, dof, "u_max")
     hg = np.asarray(h_guess, dtype=float).ravel()
     if hg.shape != (n,) or not (np.all(np.isfinite(hg)) and np.all(hg > 0)):
         raise ValueError(f"h_guess must be positive and finite with shape ({n},)")
-    if controls not in ("interval", "node"):
-        raise ValueError(f"controls must be 'interval' or 'node', got {controls!r}")
+    option(controls, "controls", ("interval", "node"))
     nu = n if controls == "interval" else n + 1
+    _enough_freedom(nu * dof + n, dof * (n + 1), n)
     if u_guess is None:
         ug = discrete_inverse_dynamics(sys, qa, hg, controls=controls)
     else:
@@ -184,14 +185,11 @@ def solve_fixed_nodes(
         if ug.shape != (nu, dof) or not np.all(np.isfinite(ug)):
             raise ValueError(f"u_guess must be finite with shape ({nu}, {dof})")
     ug = np.clip(ug, -tmax, tmax)
-    if not (np.isfinite(smoothing) and smoothing >= 0):
-        raise ValueError(f"smoothing must be a non-negative number, got {smoothing!r}")
+    smoothing = nonnegative(smoothing, "smoothing")
     if h_bounds is None:
         h_lo, h_hi = 1e-2 * float(hg.min()), 1e2 * float(hg.max())
     else:
-        h_lo, h_hi = (float(v) for v in h_bounds)
-        if not (np.isfinite(h_lo) and np.isfinite(h_hi) and 0 < h_lo < h_hi):
-            raise ValueError(f"h_bounds must satisfy 0 < lower < upper < inf, got {h_bounds!r}")
+        h_lo, h_hi = interval(h_bounds, "h_bounds")
 
     t_build = time.perf_counter()
     var, x, f, g = _fixed_nodes_nlp(sys, qa, tmax, hg, nu, smoothing)
@@ -355,7 +353,7 @@ def solve_on_path(
     s0 = _increasing_nodes(s_guess, "s_guess", 2)
     n = len(s0) - 1
     if not callable(curve):
-        raise ValueError(f"curve must be a callable curve(s) -> (m, dof) array, got {curve!r}")
+        raise ValueError(f"curve must be a callable curve(s) -> (m, dof) array, got {shown(curve)}")
     q_ends = np.asarray(curve(s0[[0, -1]]), dtype=float)
     if q_ends.ndim != 2 or q_ends.shape[0] != 2 or not np.all(np.isfinite(q_ends)):
         raise ValueError(f"curve(s) must return finite values of shape (m, dof), got {q_ends.shape}")
@@ -366,8 +364,8 @@ def solve_on_path(
     hg = np.full(n, float(hg)) if hg.ndim == 0 else hg.ravel()
     if hg.shape != (n,) or not (np.all(np.isfinite(hg)) and np.all(hg > 0)):
         raise ValueError(f"h_guess must be positive and finite, a scalar or shape ({n},)")
-    if isinstance(max_rounds, bool) or not isinstance(max_rounds, (int, np.integer)) or max_rounds < 1:
-        raise ValueError(f"max_rounds must be a positive integer, got {max_rounds!r}")
+    max_rounds = count(max_rounds, "max_rounds", 1, 1000, "a node moves half-way to a neighbour per round")
+    _enough_freedom((n - 1) + n * dof + (1 if equal_steps else n), dof * (n + 1), n)
     if equal_steps:
         hg = np.full(n, float(np.mean(hg)))
     q_all = np.asarray(curve(np.linspace(s0[0], s0[-1], 201)), dtype=float)

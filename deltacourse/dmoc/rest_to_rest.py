@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .._checks import interval, option, positive
 from ..nlp import Variables
 from .discrete import DiscreteMechanics, Lagrangian, discrete_inverse_dynamics, discretize
 from .solution import (
@@ -16,6 +17,7 @@ from .solution import (
     DMOCSolution,
     _finite_vector,
     _guess_field,
+    _intervals,
     _limit_vector,
     _run_ipopt,
     _solution,
@@ -168,15 +170,13 @@ def _rest_to_rest_problem(
     q0a = _finite_vector(q0, "q0")
     dof = len(q0a)
     qfa = _finite_vector(qf, "qf", dof)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise ValueError(f"n must be an integer >= 2, got {n!r}")
-    n = int(n)
+    n = _intervals(n)
     umax = _limit_vector(u_max, dof, "u_max")
-    if objective not in ("time", "effort"):
-        raise ValueError(f"objective must be 'time' or 'effort', got {objective!r}")
+    option(objective, "objective", ("time", "effort"))
     if objective == "effort":
-        if duration is None or not (np.isfinite(duration) and duration > 0):
-            raise ValueError(f"objective='effort' needs a positive finite duration, got {duration!r}")
+        if duration is None:
+            raise ValueError("objective='effort' needs a positive finite duration, got None")
+        duration = positive(duration, "duration")
     elif duration is not None:
         raise ValueError("duration fixes the final time; it is only used with objective='effort'")
     dq = qfa - q0a
@@ -188,9 +188,7 @@ def _rest_to_rest_problem(
     if h_bounds is None:
         h_lo, h_hi = h_ref / 100, h_ref * 100
     else:
-        h_lo, h_hi = (float(v) for v in h_bounds)
-        if not (np.isfinite(h_lo) and np.isfinite(h_hi) and 0 < h_lo < h_hi):
-            raise ValueError(f"h_bounds must satisfy 0 < lower < upper < inf, got {h_bounds!r}")
+        h_lo, h_hi = interval(h_bounds, "h_bounds")
     q_scale = np.maximum(np.abs(dq), 0.1 * np.max(np.abs(dq)))
     q_scale = np.where(q_scale > 0, q_scale, 1.0)
     lo_q, hi_q = _node_bounds(q_bounds, dof)

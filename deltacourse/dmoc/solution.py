@@ -9,10 +9,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .._checks import array, count, limits
 from ..nlp import call_solver, ipopt_solver, options_key
 from .discrete import DiscreteMechanics, del_residuals
 
-__all__ = ["DMOCSolution", "DEFAULT_IPOPT_OPTIONS"]
+__all__ = ["DMOCSolution", "DEFAULT_IPOPT_OPTIONS", "MAX_INTERVALS"]
+
+#: the most intervals of a DMOC problem (the NLP grows with them; a thousand take some seconds)
+MAX_INTERVALS = 2000
 
 #: IPOPT settings used unless the caller overrides them (``ipopt_options``)
 DEFAULT_IPOPT_OPTIONS: dict = {
@@ -137,28 +141,32 @@ def _call_ipopt(solver: ca.Function, x0, lbx, ubx, p=None):
 
 
 def _finite_vector(x, name: str, dof: int | None = None) -> np.ndarray:
-    a = np.atleast_1d(np.asarray(x, dtype=float))
-    if a.ndim != 1 or (dof is not None and a.shape != (dof,)):
-        want = f"({dof},)" if dof is not None else "a vector"
-        raise ValueError(f"{name} must have shape {want}, got {np.shape(x)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains non-finite values: {x!r}")
-    return a
+    return array(np.atleast_1d(x) if np.ndim(x) == 0 else x, name, (dof,))
 
 
 def _limit_vector(u_max, dof: int, name: str) -> np.ndarray:
-    a = np.asarray(u_max, dtype=float)
-    a = np.full(dof, float(a)) if a.ndim == 0 else a
-    if a.shape != (dof,):
-        raise ValueError(f"{name} must be a scalar or have shape ({dof},), got {np.shape(u_max)}")
-    if not (np.all(np.isfinite(a)) and np.all(a > 0)):
-        raise ValueError(f"{name} must be positive and finite, got {u_max!r}")
-    return a
+    return limits(u_max, name, dof)
+
+
+def _intervals(n, name: str = "n", minimum: int = 2) -> int:
+    """A number of intervals of a DMOC problem: an integer from ``minimum`` to :data:`MAX_INTERVALS`."""
+    return count(n, name, minimum, MAX_INTERVALS, "a finer discretization changes the time by less than its error")
+
+
+def _enough_freedom(unknowns: int, equations: int, n: int) -> None:
+    """Refuse a problem whose equations fix every unknown: nothing is left to minimize (IPOPT would call the
+    one solution of the equations "feasible" and stop)."""
+    if unknowns <= equations:
+        raise ValueError(
+            f"with n = {n} intervals there are {unknowns} unknowns and {equations} equations: nothing is left to "
+            "minimize (the equations alone fix the motion); take more intervals"
+        )
 
 
 def _increasing_nodes(s, name: str, min_intervals: int) -> np.ndarray:
     """A finite, strictly increasing vector of at least ``min_intervals + 1`` path parameters."""
     a = _finite_vector(s, name)
+    _intervals(len(a) - 1, f"the number of intervals of {name}", 0)
     if len(a) < min_intervals + 1:
         raise ValueError(
             f"{name} must hold at least {min_intervals + 1} nodes (n >= {min_intervals} intervals), got {len(a)}"

@@ -17,8 +17,16 @@ import numpy as np
 from scipy.sparse import csr_matrix
 
 from .geometry import GRAZING_TOL, ArrayLike, Obstacle, path_length
-from .result import PlanResult, Query, _failure
+from .._checks import array, count, fraction, shown, work
+from .._checks import seed as check_seed
+from .result import PlanResult, Query, _failure, _trivial, _verified
 from .roadmap import _learn_and_query, _shortcut
+
+#: the largest settings of :func:`ga`: generations, population, via points, and the segments checked in all
+MAX_GENERATIONS = 100_000
+MAX_POPULATION = 10_000
+MAX_VIA = 1000
+MAX_SEGMENTS = 50_000_000
 
 
 @dataclass(frozen=True)
@@ -39,19 +47,25 @@ class _Settings:
     def checked(
         cls, generations, population, elitism, mutation, crossover, n_via, mutation_scale, tournament, straighten
     ) -> _Settings:
-        generations, population, n_via, tournament = int(generations), int(population), int(n_via), int(tournament)
-        if generations < 0 or population < 2 or n_via < 1 or tournament < 1:
-            raise ValueError("need generations >= 0, population >= 2, n_via >= 1, tournament >= 1")
-        for name, val in (("elitism", elitism), ("mutation", mutation), ("crossover", crossover)):
-            if not (0.0 <= float(val) <= 1.0):
-                raise ValueError(f"{name} must lie in [0, 1], got {val}")
-        n_elite = int(round(float(elitism) * population))
+        generations = count(generations, "generations", 0, MAX_GENERATIONS, "the elite changes little by then")
+        population = count(population, "population", 2, MAX_POPULATION, "a larger population only repeats itself")
+        n_via = count(n_via, "n_via", 1, MAX_VIA, "a path with that many via points is a dense polyline")
+        tournament = count(tournament, "tournament", 1, population)
+        work(
+            generations * float(population) * (n_via + 1),
+            "the number of segments to check, generations x population x (n_via + 1),",
+            MAX_SEGMENTS,
+            "take fewer generations or a smaller population",
+        )
+        elitism, mutation, crossover = (fraction(v, k) for k, v in (("elitism", elitism), ("mutation", mutation),
+                                                                     ("crossover", crossover)))  # fmt: skip
+        n_elite = int(round(elitism * population))
         if n_elite >= population:
             raise ValueError(f"elitism {elitism} leaves no room for offspring in a population of {population}")
-        sig0, sig1 = (float(x) for x in mutation_scale)
-        if not (sig0 > 0 and sig1 > 0):
-            raise ValueError("mutation_scale must be two positive numbers")
-        mutation, crossover = float(mutation), float(crossover)
+        sig = array(mutation_scale, "mutation_scale", (2,))
+        if not np.all(sig > 0):
+            raise ValueError(f"mutation_scale must be two positive numbers, got {shown(mutation_scale)}")
+        sig0, sig1 = (float(x) for x in sig)
         return cls(
             generations, population, n_elite, mutation, crossover, n_via, (sig0, sig1), tournament, bool(straighten)
         )
@@ -347,8 +361,11 @@ def ga(start: ArrayLike, goal: ArrayLike, obstacles: Iterable[Obstacle], bounds,
     st = _Settings.checked(
         generations, population, elitism, mutation, crossover, n_via, mutation_scale, tournament, straighten
     )
-    rng = np.random.default_rng(seed)
-    via, checked, how = _initial_population(rng, st.population, st.n_via, q, int(init_batches))
+    rng = np.random.default_rng(check_seed(seed))
+    init_batches = count(init_batches, "init_batches", 0, 1000, "the roadmap fallback takes over")
+    if q.coincide:
+        return _trivial("ga", q)
+    via, checked, how = _initial_population(rng, st.population, st.n_via, q, init_batches)
     if via is None:
         return _failure("ga", how, q.clearance, n_evaluations=checked)
     pop = _Population.evaluated(_straighten(via, q) if st.straighten else via, q).ranked()
@@ -370,7 +387,7 @@ def ga(start: ArrayLike, goal: ArrayLike, obstacles: Iterable[Obstacle], bounds,
         f"best of {st.generations} generations x {st.population} ({how}): {length:.5f} m, "
         f"{len(pts) - 2} of {pop.via.shape[1]} via points not redundant"
     )
-    return PlanResult(
+    result = PlanResult(
         pts,
         length,
         "ga",
@@ -381,3 +398,4 @@ def ga(start: ArrayLike, goal: ArrayLike, obstacles: Iterable[Obstacle], bounds,
         history=np.array(history),
         clearance=q.clearance,
     )
+    return _verified(result, q)

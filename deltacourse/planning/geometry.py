@@ -18,11 +18,20 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
+from .._checks import array, count, instance, nonnegative, point, positive, shown, work
+from .._checks import points as _points
+
 #: Absolute tolerance (m) below which touching an obstacle is not a collision.
 GRAZING_TOL = 1e-12
 
 #: x-y box of the D4-500's workspace (Table 3.1), ((xmin, xmax), (ymin, ymax)) in m.
 WORKSPACE_XY = ((-0.11074, 0.11074), (-0.11074, 0.11074))
+
+#: the largest |coordinate| (m) of a point, a bound or an obstacle: a thousand kilometres
+MAX_COORDINATE = 1e6
+
+#: the most points a sampled check takes (:func:`penetration_depth`)
+MAX_SAMPLES = 10_000_000
 
 ArrayLike = np.ndarray | Sequence[float] | Sequence[Sequence[float]]
 
@@ -30,45 +39,46 @@ ArrayLike = np.ndarray | Sequence[float] | Sequence[Sequence[float]]
 # ----------------------------------------------------------------------------
 # input validation
 # ----------------------------------------------------------------------------
-def _as_point(p: ArrayLike, name: str) -> np.ndarray:
-    a = np.asarray(p, dtype=float)
-    if a.shape != (2,):
-        raise ValueError(f"{name} must be a 2-D point (x, y), got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {a.tolist()}")
+def _in_range(a: np.ndarray, name: str) -> np.ndarray:
+    """Coordinates no farther than :data:`MAX_COORDINATE` from the origin (beyond, squares overflow)."""
+    if a.size and np.max(np.abs(a)) > MAX_COORDINATE:
+        raise ValueError(
+            f"{name} has a coordinate of {np.max(np.abs(a)):.3g} m, beyond the {MAX_COORDINATE:g} m the plane "
+            "of the plate allows: give the coordinates in metres"
+        )
     return a
 
 
+def _as_point(p: ArrayLike, name: str) -> np.ndarray:
+    return _in_range(point(p, name, 2), name)
+
+
 def _as_points(points: ArrayLike, name: str = "points") -> np.ndarray:
-    a = np.asarray(points, dtype=float)
-    if a.ndim == 1 and a.shape == (2,):
-        a = a[None, :]
-    if a.ndim != 2 or a.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (n, 2), got {a.shape}")
+    return _in_range(_points(points, name, 2), name)
+
+
+def _as_coordinates(points: ArrayLike, name: str = "points") -> np.ndarray:
+    """Points of any batch shape ``(..., 2)``, finite (what ``contains`` and ``signed_distance`` take)."""
+    try:
+        a = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.ndim == 0 or a.shape[-1] != 2 or np.iscomplexobj(points) or isinstance(points, str):
+        raise ValueError(f"{name} must be 2-D points (x, y), shape (2,) or (..., 2), got {shown(points)}")
     if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite")
+        raise ValueError(f"{name} contains non-finite values: {shown(points)}")
     return a
 
 
 def _as_bounds(bounds) -> np.ndarray:
-    try:
-        b = np.asarray(bounds, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError("bounds must be ((xmin, xmax), (ymin, ymax))") from exc
-    if b.shape != (2, 2):
-        raise ValueError(f"bounds must be ((xmin, xmax), (ymin, ymax)), got shape {b.shape}")
-    if not np.all(np.isfinite(b)):
-        raise ValueError("bounds must be finite")
+    b = array(bounds, "bounds", (2, 2))
     if not np.all(b[:, 0] < b[:, 1]):
         raise ValueError(f"bounds need xmin < xmax and ymin < ymax, got {b.tolist()}")
-    return b
+    return _in_range(b, "bounds")
 
 
 def _as_clearance(clearance: float) -> float:
-    c = float(clearance)
-    if not math.isfinite(c) or c < 0:
-        raise ValueError(f"clearance must be a finite number >= 0, got {clearance}")
-    return c
+    return nonnegative(clearance, "clearance")
 
 
 def _as_obstacles(obstacles) -> tuple:
@@ -212,7 +222,7 @@ class Shape:
         return self
 
     def distance(self, points: ArrayLike) -> np.ndarray | float:
-        """Distance from points to the shape (0 inside)."""
+        """Distance from points to the shape (0 inside); ``points`` of shape (2,) or (..., 2)."""
         return np.maximum(self.signed_distance(points), 0.0)
 
     def contains(self, points: ArrayLike, clearance: float = 0.0) -> np.ndarray | bool:
@@ -226,7 +236,7 @@ class Shape:
         >>> bool(sq.contains((1.05, 0.5), clearance=0.1))
         True
         """
-        return self.signed_distance(points) < clearance - GRAZING_TOL
+        return self.signed_distance(points) < _as_clearance(clearance) - GRAZING_TOL
 
 
 class _ConvexShape(Shape):
@@ -243,7 +253,7 @@ class _ConvexShape(Shape):
         return self.corners.mean(axis=0)
 
     def tangent_graph_features(self, clearance: float) -> tuple[list[np.ndarray], list[tuple[np.ndarray, float]]]:
-        if clearance > 0:
+        if _as_clearance(clearance) > 0:
             return [], [(v.copy(), clearance) for v in self.corners]
         return [v.copy() for v in self.corners], []
 
@@ -261,7 +271,7 @@ class _ConvexShape(Shape):
         >>> Rectangle((0, 0), (1, 1)).signed_distance([(2.0, 0.5), (0.5, 0.25)]).tolist()
         [1.0, -0.25]
         """
-        p = np.asarray(points, dtype=float)
+        p = _as_coordinates(points)
         n, c = self._halfplanes
         depth = (p @ n.T - c).max(axis=-1)  # = -(distance to boundary) inside
         v = self.corners
@@ -313,6 +323,7 @@ class _ConvexShape(Shape):
         """
         a = _as_points(a, "a")
         b = _as_points(b, "b")
+        clearance = _as_clearance(clearance)
         hit = self._clip(a, b, GRAZING_TOL)
         if clearance > GRAZING_TOL:
             rest = ~hit
@@ -366,16 +377,24 @@ class Polygon(_ConvexShape):
     def __post_init__(self) -> None:
         v = _as_points(self.vertices, "Polygon.vertices")
         if len(v) < 3:
-            raise ValueError("a Polygon needs at least 3 vertices")
+            raise ValueError(f"a Polygon needs at least 3 vertices, got {len(v)}")
         e = np.roll(v, -1, axis=0) - v
         if np.any(np.linalg.norm(e, axis=1) == 0):
-            raise ValueError("Polygon has repeated consecutive vertices")
+            k = int(np.argmin(np.linalg.norm(e, axis=1)))
+            raise ValueError(f"Polygon has repeated consecutive vertices: {k} and {(k + 1) % len(v)} at {v[k].tolist()}")
         nxt = np.roll(e, -1, axis=0)
         cross = e[:, 0] * nxt[:, 1] - e[:, 1] * nxt[:, 0]  # turn at each vertex
         if np.all(cross < 0):
             v, cross = np.roll(v[::-1], 1, axis=0), -cross  # same first vertex, counter-clockwise
         if not np.all(cross > 0):
             raise ValueError("Polygon must be strictly convex (no collinear or reflex vertices)")
+        # every turn is to the left; the turns add up to 2 pi only if the boundary goes round once (a pentagram's to 4 pi)
+        winding = np.sum(np.arctan2(np.abs(cross), _dot(e, nxt))) / (2 * np.pi)
+        if round(winding) != 1:
+            raise ValueError(
+                f"Polygon's vertices wind {round(winding)} times around it: its edges cross (a star, not a convex "
+                "polygon); give the corners in order around the boundary, e.g. sorted by angle about their mean"
+            )
         object.__setattr__(self, "vertices", tuple((float(x), float(y)) for x, y in v))
 
     def shifted(self, dx: float, dy: float) -> Polygon:
@@ -402,15 +421,13 @@ class Circle(Shape):
 
     def __post_init__(self) -> None:
         c = _as_point(self.center, "Circle.center")
-        r = float(self.radius)
-        if not math.isfinite(r) or r <= 0:
-            raise ValueError(f"Circle.radius must be a finite number > 0, got {self.radius}")
+        r = float(_in_range(np.array([positive(self.radius, "Circle.radius")]), "Circle.radius")[0])
         object.__setattr__(self, "center", (float(c[0]), float(c[1])))
         object.__setattr__(self, "radius", r)
 
     def signed_distance(self, points: ArrayLike) -> np.ndarray | float:
-        """Distance to the disc, negative inside."""
-        p = np.asarray(points, dtype=float)
+        """Distance to the disc, negative inside; ``points`` of shape (2,) or (..., 2)."""
+        p = _as_coordinates(points)
         return np.linalg.norm(p - np.asarray(self.center), axis=-1) - self.radius
 
     @property
@@ -422,7 +439,7 @@ class Circle(Shape):
         return np.asarray(self.center, dtype=float)
 
     def tangent_graph_features(self, clearance: float) -> tuple[list[np.ndarray], list[tuple[np.ndarray, float]]]:
-        return [], [(np.asarray(self.center, dtype=float), self.radius + clearance)]
+        return [], [(np.asarray(self.center, dtype=float), self.radius + _as_clearance(clearance))]
 
     def shifted(self, dx: float, dy: float) -> Circle:
         return Circle((self.center[0] + dx, self.center[1] + dy), self.radius)
@@ -440,6 +457,7 @@ class Circle(Shape):
         """True where a segment comes closer than ``radius + clearance`` to the centre."""
         a = _as_points(a, "a")
         b = _as_points(b, "b")
+        clearance = _as_clearance(clearance)
         d = _point_segment_distance(np.asarray(self.center), a, b)
         return d < self.radius + clearance - GRAZING_TOL
 
@@ -463,8 +481,9 @@ def path_length(points: ArrayLike) -> float:
 def penetration_depth(points: ArrayLike, obstacle: Obstacle, per_segment: int = 400) -> float:
     """How deep the polyline through ``points`` cuts into ``obstacle`` (m; 0 if it stays outside).
 
-    Each segment is sampled at ``per_segment + 1`` points and the most negative signed distance
-    is returned with its sign flipped.
+    Each segment is sampled at ``per_segment + 1`` points (``per_segment >= 1``, at most :data:`MAX_SAMPLES`
+    samples in all) and the most negative signed distance is returned with its sign flipped; a single point
+    is its own depth.
 
     >>> sq = Rectangle((0, 0), (1, 1))
     >>> penetration_depth([(-1, 0.5), (2, 0.5)], sq)
@@ -473,8 +492,14 @@ def penetration_depth(points: ArrayLike, obstacle: Obstacle, per_segment: int = 
     0.0
     """
     p = _as_points(points)
+    instance(obstacle, "obstacle", Shape, "a Rectangle, Circle or Polygon")
+    per_segment = count(per_segment, "per_segment", 1, MAX_SAMPLES, "the segments' samples are that close already")
+    work((len(p) - 1) * (per_segment + 1.0), "the number of samples, segments x (per_segment + 1),", MAX_SAMPLES,
+         "take fewer samples per segment")
+    if len(p) == 1:
+        return float(max(0.0, -float(obstacle.signed_distance(p[0]))))
     w = np.linspace(0.0, 1.0, per_segment + 1)[:, None]
-    dense = np.concatenate([a + w * (b - a) for a, b in zip(p[:-1], p[1:])])
+    dense = (p[:-1, None, :] + w[None] * (p[1:] - p[:-1])[:, None, :]).reshape(-1, 2)
     return float(max(0.0, -np.min(obstacle.signed_distance(dense))))
 
 
@@ -507,9 +532,17 @@ def winding_numbers(path: ArrayLike, reference: ArrayLike, obstacles: Iterable[O
     ((-1,), (0,))
     """
     p, r = _as_points(path, "path"), _as_points(reference, "reference")
+    scale = max(1.0, float(np.max(np.abs(np.vstack([p, r])))))
+    if not (np.allclose(p[0], r[0], rtol=0, atol=1e-9 * scale) and np.allclose(p[-1], r[-1], rtol=0, atol=1e-9 * scale)):
+        raise ValueError(
+            f"path and reference must have the same end points, got {p[0].tolist()} -> {p[-1].tolist()} and "
+            f"{r[0].tolist()} -> {r[-1].tolist()}"
+        )
     loop = np.vstack([p, r[::-1], p[:1]])
     out = []
-    for o in _as_obstacles(obstacles):
+    for i, o in enumerate(_as_obstacles(obstacles)):
+        if np.min(_point_segment_distance(o.interior_point, loop[:-1], loop[1:])) <= 1e-12 * scale:
+            raise ValueError(f"path or reference passes through the inner point {o.interior_point.tolist()} of obstacle {i}")
         d = loop - o.interior_point
         turn = np.angle(np.exp(1j * np.diff(np.arctan2(d[:, 1], d[:, 0])))).sum()
         out.append(int(np.round(turn / (2 * np.pi))))
@@ -579,8 +612,19 @@ class _SceneCheck:
             e = np.concatenate([np.roll(p.corners, -1, axis=0) - p.corners for p in polygons])
             (self.nx, self.ny), (self.vx, self.vy), (self.ex, self.ey) = n.T, v.T, e.T
 
+    #: entries of the largest (segments x discs or edges) table built at once (16 MB of floats); more segments
+    #: are checked in pieces of that size
+    chunk = 2_000_000
+
     def free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Which segments ``[a_i, b_i]`` (rows of two ``(m, 2)`` arrays) stay in the bounds, clear of the scene."""
+        rows = max(1, self.chunk // max(1, len(self.limits) + (len(self.c) if len(self.first) else 0)))
+        if len(a) > rows:
+            return np.concatenate([self._free(a[k : k + rows], b[k : k + rows]) for k in range(0, len(a), rows)])
+        return self._free(a, b)
+
+    def _free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`free` for one piece."""
         lo, hi = self.box  # both ends in the box (which is convex), as in _in_bounds
         free = ((a >= lo) & (a <= hi) & (b >= lo) & (b <= hi)).all(axis=1)
         if len(self.limits):

@@ -9,14 +9,16 @@ success convention ``converged`` / ``message``. The shortest-route search on a w
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from .geometry import (
+    GRAZING_TOL,
     ArrayLike,
+    Circle,
     _as_bounds,
     _as_clearance,
     _as_obstacles,
@@ -78,6 +80,11 @@ class Query:
         _check_endpoint(g, "goal", obs, c, b)
         return cls(s, g, obs, b, c)
 
+    @property
+    def coincide(self) -> bool:
+        """Start and goal are the same point (within :data:`GRAZING_TOL`): the path is that point."""
+        return bool(np.linalg.norm(self.goal - self.start) <= GRAZING_TOL)
+
     def free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Which segments ``[a_i, b_i]`` stay in the bounds and clear of the inflated obstacles."""
         return _segments_free(
@@ -135,6 +142,68 @@ class PlanResult:
 
 def _failure(method: str, message: str, clearance: float, **extra) -> PlanResult:
     return PlanResult(np.empty((0, 2)), math.inf, method, False, message, clearance=clearance, **extra)
+
+
+def _trivial(method: str, q: Query) -> PlanResult:
+    """The result of every planner when start and goal coincide: the path from the point to itself, length 0."""
+    pts = np.array([q.start, q.start])
+    return PlanResult(pts, 0.0, method, True, "start and goal coincide: the path is that point", 0.0, clearance=q.clearance)
+
+
+#: how deep (m) a sample of a planned path may lie inside an inflated obstacle, or beyond the bounds, before the dense
+#: check of :func:`_verified` rejects it (far above the rounding of the exact tests, far below any obstacle)
+DENSE_TOL = 1e-9
+#: the most samples the dense check takes along a path
+_DENSE_SAMPLES = 200_000
+
+
+def _verified(result: PlanResult, q: Query) -> PlanResult:
+    """A planner's converged ``result``, checked once more before it is returned: the exact test of every segment,
+    and samples along the path, spaced at an eighth of the smallest obstacle (at most 200 000), tested with each
+    obstacle's signed distance. A path either test rejects comes back with ``converged=False``."""
+    if not result.converged:
+        return result
+    p = np.asarray(result.points, dtype=float)
+    fault = "" if len(p) < 2 or _segments_free(p[:-1], p[1:], q.obstacles, q.clearance, q.bounds).all() else (
+        "a segment of it fails the exact collision test"
+    )
+    fault = fault or _dense_fault(p, q)
+    if not fault:
+        return result
+    return replace(
+        _failure(result.method, f"the planned path was rejected: {fault}", q.clearance),
+        n_evaluations=result.n_evaluations,
+        roadmap=result.roadmap,
+        history=result.history,
+    )
+
+
+def _dense_fault(p: np.ndarray, q: Query) -> str:
+    """Where samples along the polyline ``p`` lie inside an inflated obstacle or outside the bounds ("" if nowhere)."""
+    sizes = [o.radius if isinstance(o, Circle) else _inner_radius(o) for o in q.obstacles]
+    spacing = max(min(sizes, default=math.inf), GRAZING_TOL) / 8
+    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    per = np.minimum(np.ceil(seg / spacing), max(1, _DENSE_SAMPLES // max(1, len(seg)))).astype(int) if len(seg) else []
+    parts = [p[:1]] + [a + np.linspace(0.0, 1.0, k + 1)[1:, None] * (b - a) for a, b, k in zip(p[:-1], p[1:], per)]
+    x = np.concatenate(parts)
+    lo, hi = q.bounds[:, 0] - DENSE_TOL, q.bounds[:, 1] + DENSE_TOL
+    out = np.flatnonzero(np.any((x < lo) | (x > hi), axis=1))
+    if len(out):
+        return f"the point {x[out[0]].round(9).tolist()} on it lies outside the bounds {q.bounds.tolist()}"
+    for i, o in enumerate(q.obstacles):
+        depth = q.clearance - np.asarray(o.signed_distance(x))
+        k = int(np.argmax(depth))
+        if depth[k] > DENSE_TOL:
+            return (
+                f"the point {x[k].round(9).tolist()} on it lies {depth[k]:.3g} m inside obstacle {i} ({o!r}) "
+                f"inflated by the clearance {q.clearance:g} m"
+            )
+    return ""
+
+
+def _inner_radius(o) -> float:
+    """The distance from a polygon's inner point to its nearest edge (a lower bound of its width / 2)."""
+    return float(-o.signed_distance(o.interior_point))
 
 
 # ----------------------------------------------------------------------------

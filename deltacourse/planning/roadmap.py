@@ -27,7 +27,15 @@ from .geometry import (
     is_collision_free,
     path_length,
 )
-from .result import PlanResult, Query, _failure, _route, _weighted_graph
+from .._checks import count, instance, seed as check_seed
+from .result import PlanResult, Query, _failure, _route, _trivial, _verified, _weighted_graph
+
+
+#: the most nodes of a roadmap (a million links to check at k = 10), and of neighbours of a node
+MAX_NODES = 100_000
+MAX_NEIGHBOURS = 1000
+#: what to do instead of a larger roadmap
+_FEWER = "a roadmap that size covers the plane more finely than any obstacle needs; take fewer nodes"
 
 
 # ----------------------------------------------------------------------------
@@ -106,12 +114,13 @@ def smooth_path(
     obs = _as_obstacles(obstacles)
     c = _as_clearance(clearance)
     b = None if bounds is None else _as_bounds(bounds)
+    filter_passes = count(filter_passes, "filter_passes", 0, 1000, "each pass moves the nodes less")
     if not is_collision_free(p, obs, c, b):
         raise ValueError("smooth_path needs a collision-free path")
     if len(p) <= 2:
         return p.copy()
     p = _shortcut(p, obs, c, b)
-    for _ in range(int(filter_passes)):
+    for _ in range(filter_passes):
         p = _filter_pass(p, obs, c, b)
     return _shortcut(p, obs, c, b)
 
@@ -157,7 +166,9 @@ def sample_free(
     ((50, 2), False)
     """
     obstacles, bounds, clearance = _as_obstacles(obstacles), _as_bounds(bounds), _as_clearance(clearance)
-    max_draws = 1000 * max(n, 1) if max_draws is None else max_draws
+    instance(rng, "rng", np.random.Generator, "a numpy Generator (numpy.random.default_rng(seed))")
+    n = count(n, "n", 0, MAX_NODES, _FEWER)
+    max_draws = 1000 * max(n, 1) if max_draws is None else count(max_draws, "max_draws", 1)
     out, drawn, have = [], 0, 0
     while have < n:
         if drawn >= max_draws:
@@ -228,6 +239,8 @@ class Roadmap:
         """
         nodes, obstacles = _as_points(nodes, "nodes"), _as_obstacles(obstacles)
         bounds, clearance = _as_bounds(bounds), _as_clearance(clearance)
+        k = count(k, "k", 0, MAX_NEIGHBOURS)
+        count(len(nodes), "the number of nodes", 0, MAX_NODES, _FEWER)
         n = len(nodes)
         if n >= 2 and k >= 1:
             pairs = _knn_pairs(nodes, k)
@@ -299,6 +312,8 @@ class Roadmap:
         (True, True)
         """
         q = Query.checked(start, goal, self.obstacles, self.bounds, self.clearance)
+        if q.coincide:
+            return replace(_trivial("prm", q), roadmap=self)
         n = self.n_nodes
         if n == 0:
             return _failure("prm", "the roadmap has no nodes", q.clearance, roadmap=self)
@@ -321,7 +336,7 @@ class Roadmap:
         )
         if smooth:
             msg += f", smoothed {length:.5f} m"
-        return PlanResult(
+        result = PlanResult(
             pts,
             length,
             "prm",
@@ -332,6 +347,7 @@ class Roadmap:
             roadmap=self,
             clearance=q.clearance,
         )
+        return _verified(result, q)
 
 
 def build_roadmap(
@@ -371,11 +387,10 @@ def build_roadmap(
     obs = _as_obstacles(obstacles)
     b = _as_bounds(bounds)
     c = _as_clearance(clearance)
-    if int(n_nodes) < 1 or int(k) < 1:
-        raise ValueError("n_nodes and k must be >= 1")
-    rng = np.random.default_rng(seed)
-    nodes = sample_free(rng, int(n_nodes), obs, c, b)
-    return Roadmap.from_nodes(nodes, obs, b, int(k), c)
+    n_nodes, k = count(n_nodes, "n_nodes", 1, MAX_NODES, _FEWER), count(k, "k", 1, MAX_NEIGHBOURS)
+    rng = np.random.default_rng(check_seed(seed))
+    nodes = sample_free(rng, n_nodes, obs, c, b)
+    return Roadmap.from_nodes(nodes, obs, b, k, c)
 
 
 # ----------------------------------------------------------------------------
@@ -442,10 +457,12 @@ def prm(
     (True, True, True)
     """
     q = Query.checked(start, goal, obstacles, bounds, clearance)
-    if int(n_nodes) < 1 or int(k) < 1 or int(max_rounds) < 1:
-        raise ValueError("n_nodes, k and max_rounds must be >= 1")
-    rng = np.random.default_rng(seed)
-    res, rnd = _learn_and_query(rng, q, int(n_nodes), int(k), int(max_rounds), smooth)
+    n_nodes, k = count(n_nodes, "n_nodes", 1, MAX_NODES, _FEWER), count(k, "k", 1, MAX_NEIGHBOURS)
+    max_rounds = count(max_rounds, "max_rounds", 1, MAX_NODES // n_nodes, "the roadmap would outgrow MAX_NODES")
+    rng = np.random.default_rng(check_seed(seed))
+    if q.coincide:
+        return _trivial("prm", q)
+    res, rnd = _learn_and_query(rng, q, n_nodes, k, max_rounds, smooth)
     if not res.converged:
         return replace(res, message=f"no path after {max_rounds} rounds ({res.roadmap.n_nodes} nodes): {res.message}")
     return replace(res, message=res.message + f" (after {rnd} growth round(s))") if rnd else res

@@ -35,7 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .geometry import ArrayLike, Obstacle, _SceneCheck, path_length
-from .result import PlanResult, Query, _failure
+from .._checks import count, fraction, positive
+from .._checks import seed as check_seed
+from .result import PlanResult, Query, _failure, _trivial, _verified
 from .roadmap import sample_free
 
 __all__ = ["Tree", "rrt", "rrt_star"]
@@ -226,16 +228,15 @@ def _path(tree: Tree, i: int, goal: np.ndarray) -> np.ndarray:
     return pts if np.array_equal(pts[-1], goal) else np.vstack([pts, goal])
 
 
-def _check_settings(step: float, max_samples: int, **extra: float) -> tuple[float, int]:
-    step, n = float(step), int(max_samples)
-    if not (math.isfinite(step) and step > 0):
-        raise ValueError(f"step must be a finite number > 0, got {step}")
-    if n < 1 or n != max_samples:
-        raise ValueError(f"max_samples must be an integer >= 1, got {max_samples}")
-    for name, (value, lo, hi) in extra.items():
-        if not (lo <= value < hi):
-            raise ValueError(f"{name} must lie in [{lo}, {hi}), got {value}")
-    return step, n
+#: the largest sample budget of a tree (its nodes are searched by brute force: some seconds)
+MAX_SAMPLES = 100_000
+
+
+def _check_settings(step: float, max_samples: int, seed) -> tuple[float, int, np.random.Generator]:
+    """The checked step, sample budget and the random stream of a tree planner."""
+    step = positive(step, "step")
+    n = count(max_samples, "max_samples", 1, MAX_SAMPLES, "a tree that large covers the plane more finely than needed")
+    return step, n, np.random.default_rng(check_seed(seed))
 
 
 # ----------------------------------------------------------------------------
@@ -273,7 +274,7 @@ def rrt(
     goal_bias : float
         Probability in [0, 1) that a sample is the goal.
     max_samples : int
-        Sample budget; no path by then gives ``converged=False``.
+        Sample budget, at most :data:`MAX_SAMPLES`; no path by then gives ``converged=False``.
     seed : int or None
         Seed of ``numpy.random.default_rng``.
 
@@ -292,10 +293,13 @@ def rrt(
     (True, True, [0.08, 0.08])
     """
     q = Query.checked(start, goal, obstacles, bounds, clearance)
-    step, budget = _check_settings(step, max_samples, goal_bias=(float(goal_bias), 0.0, 1.0))
+    step, budget, rng = _check_settings(step, max_samples, seed)
+    goal_bias = fraction(goal_bias, "goal_bias", high_open=True)
+    if q.coincide:
+        return _trivial("rrt", q)
     tree, free = _Growing(q.start, budget + 1), _SceneCheck(q.obstacles, q.clearance, q.bounds).free
     checks, drawn, end = 1, 0, 0 if _goal_links(tree, 0, q.goal, free, step) is not None else None
-    samples = _samples(np.random.default_rng(seed), q, float(goal_bias))
+    samples = _samples(rng, q, goal_bias)
     while end is None and drawn < budget:
         drawn += 1
         i = _extend(tree, next(samples), free, step)
@@ -315,9 +319,10 @@ def rrt(
         )
     pts = _path(final, end, q.goal)
     msg = f"first path after {drawn} samples, through {len(pts) - 2} nodes of a tree of {final.n_nodes}"
-    return PlanResult(
+    result = PlanResult(
         pts, path_length(pts), "rrt", True, msg, n_evaluations=checks, roadmap=final, clearance=q.clearance
     )
+    return _verified(result, q)
 
 
 def _star_step(tree: _Growing, x: np.ndarray, free: _FreeCheck, step: float, gamma: float) -> tuple[int | None, int]:
@@ -382,7 +387,7 @@ def rrt_star(
     radius : float
         The constant ``gamma`` (m) of the shrinking radius ``r_n``.
     max_samples : int
-        Sample budget.
+        Sample budget, at most :data:`MAX_SAMPLES`.
     seed : int or None
         Seed of ``numpy.random.default_rng``.
 
@@ -405,10 +410,12 @@ def rrt_star(
     True
     """
     q = Query.checked(start, goal, obstacles, bounds, clearance)
-    gamma = float(radius)
-    step, budget = _check_settings(step, max_samples, radius=(gamma, 1e-300, math.inf))
+    step, budget, rng = _check_settings(step, max_samples, seed)
+    gamma = positive(radius, "radius")
+    if q.coincide:
+        return _trivial("rrt*", q)
     tree, free = _Growing(q.start, budget + 1), _SceneCheck(q.obstacles, q.clearance, q.bounds).free
-    samples = _samples(np.random.default_rng(seed), q, 0.0)
+    samples = _samples(rng, q, 0.0)
     ends, to_goal = np.empty(0, dtype=int), np.empty(0)  # nodes that see the goal from within step, their distances
     if (d0 := _goal_links(tree, 0, q.goal, free, step)) is not None:
         ends, to_goal = np.array([0]), np.array([d0])
@@ -439,7 +446,7 @@ def rrt_star(
         f"best of {len(ends)} routes into the goal region after {budget} samples (first after {first}), "
         f"through {len(pts) - 2} nodes of a tree of {final.n_nodes}"
     )
-    return PlanResult(
+    result = PlanResult(
         pts,
         path_length(pts),
         "rrt*",
@@ -450,3 +457,4 @@ def rrt_star(
         roadmap=final,
         clearance=q.clearance,
     )
+    return _verified(result, q)

@@ -19,8 +19,16 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._checks import number, work
 from .geometry import ArrayLike, Obstacle, _in_bounds
-from .result import PlanResult, Query, _failure, _route, _weighted_graph
+from .result import PlanResult, Query, _failure, _route, _trivial, _verified, _weighted_graph
+
+#: the finest sampling of an arc in a path's points, rad (the polyline then lies 1.25e-7 R outside the arc)
+MIN_ARC_STEP = 1e-3
+#: the largest tangent graph: candidate segments x obstacles, and tangent points on the discs (each about
+#: 0.15 ms for its arcs); either takes some seconds at the bound
+MAX_GRAPH_WORK = 50_000_000
+MAX_TANGENT_POINTS = 40_000
 
 
 def _arc_polyline(center: np.ndarray, radius: float, phi0: float, sweep: float, step: float) -> np.ndarray:
@@ -273,13 +281,21 @@ def shortest_path(
     clearance : float
         Safety margin (m).
     arc_step : float
-        Largest angle (rad) between the vertices that sample an arc in ``points``.
+        Largest angle (rad) between the vertices that sample an arc in ``points``, from :data:`MIN_ARC_STEP`
+        to ``pi / 4`` (``length`` is exact whatever the step).
 
     Returns
     -------
     PlanResult
         ``method="exact"``; ``converged=False`` (with ``length = inf``) if the
         goal cannot be reached.
+
+    Raises
+    ------
+    ValueError
+        Bad arguments, or a scene whose tangent graph is too large to build (more than
+        :data:`MAX_GRAPH_WORK` candidate segments times obstacles, or :data:`MAX_TANGENT_POINTS` tangent
+        points; the message says what to do).
 
     Examples
     --------
@@ -292,10 +308,12 @@ def shortest_path(
     [[-0.08, -0.08], [0.08, 0.08]]
     """
     q = Query.checked(start, goal, obstacles, bounds, clearance)
-    step = float(arc_step)
-    if not (0 < step <= math.pi / 4):
-        raise ValueError("arc_step must be in (0, pi/4]")
-    graph = _tangent_segments(*_graph_nodes(q))
+    step = number(arc_step, "arc_step", MIN_ARC_STEP, math.pi / 4)
+    if q.coincide:
+        return _trivial("exact", q)
+    nodes, discs = _graph_nodes(q)
+    _graph_size(len(nodes), len(discs), len(q.obstacles))
+    graph = _tangent_segments(nodes, discs)
     X = np.array(graph.coords)
     used = _straight_edges(graph, X, q)
     _arc_edges(graph, X, used, q, step)
@@ -307,6 +325,25 @@ def shortest_path(
         f"shortest path through {len(order)} nodes of a tangent graph of {len(X)} nodes / "
         f"{len(graph.edges)} edges, exact length {length:.6f} m"
     )
-    return PlanResult(
+    result = PlanResult(
         pts, length, "exact", True, msg, raw_length=length, n_evaluations=graph.n_checked, clearance=q.clearance
+    )
+    return _verified(result, q)
+
+
+def _graph_size(points: int, discs: int, obstacles: int) -> None:
+    """Refuse a tangent graph too large to build, before it is built: its candidate segments, each checked against
+    every obstacle, and its tangent points on the discs, whose arcs are checked one by one."""
+    candidates = points * (points - 1) / 2 + 2 * points * discs + 2 * discs * (discs - 1)
+    tangent_points = 2 * points * discs + 4 * discs * (discs - 1)
+    advice = (
+        "plan with fewer obstacles (merge neighbouring ones into one convex shape), at clearance 0 (a polygon's "
+        "corners are then points, not discs), or with a sampling planner (prm, rrt_star)"
+    )
+    work(tangent_points, f"the number of tangent points on the graph's {discs} discs", MAX_TANGENT_POINTS, advice)
+    work(
+        candidates * max(obstacles, 1),
+        f"the number of segment tests, {candidates:.3g} candidate segments x {obstacles} obstacles,",
+        MAX_GRAPH_WORK,
+        advice,
     )

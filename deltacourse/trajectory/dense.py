@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import instance
 from ..path_dynamics import PathDynamics, as_joint_path, time_from_nodes, torque_limits
 from ..robot import DeltaRobot
 from .result import Trajectory, check_count
@@ -27,7 +28,8 @@ def evaluate_dense(robot: DeltaRobot, path, traj: Trajectory, per_interval: int 
         The path the trajectory was computed for.
     traj : Trajectory
     per_interval : int
-        Sub-intervals per interval.
+        Sub-intervals per interval, at most 1000 (and at most
+        :data:`~deltacourse.path_dynamics.MAX_POINTS` points in all).
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
 
@@ -51,7 +53,8 @@ def evaluate_dense(robot: DeltaRobot, path, traj: Trajectory, per_interval: int 
     >>> bool(0.98 < d["overshoot"] < 1.02), bool(d["saturated_fraction"] > 0.9)
     (True, True)
     """
-    per_interval = check_count(per_interval, "per_interval", 1)
+    per_interval = check_count(per_interval, "per_interval", 1, 1000, "the torques change little within an interval")
+    instance(traj, "traj", Trajectory, "a Trajectory")
     jp = as_joint_path(robot, path)
     _, tmax = torque_limits(robot, tau_max)
     s = np.asarray(traj.s, dtype=float)

@@ -378,9 +378,7 @@ def _solve_free(
     DMOCSolution
         ``s`` holds the nodes' arc lengths, ``q`` the joint angles there.
     """
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 3:
-        raise ValueError(f"n must be an integer >= 3, got {n!r}")
-    n = int(n)
+    n = check_count(n, "n", 3, MAX_DMOC_NODES)
     tmax = _limit_vector(robot.tau_max if tau_max is None else tau_max, 3, "tau_max")
     length = float(joint_path.length)
     if torques is not None and timing is None:

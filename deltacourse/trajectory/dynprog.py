@@ -29,7 +29,7 @@ def grid_size(n_s, n_v, limit: float) -> tuple[int, int]:
     n_v = check_count(n_v, "n_v", 2)
     work(
         n_s * float(n_v) ** 2,
-        f"the grid of n_s x n_v x n_v = {n_s} x {n_v} x {n_v} transitions",
+        f"the number of transitions n_s x n_v x n_v = {n_s} x {n_v} x {n_v}",
         limit,
         "take fewer velocity values n_v (the time converges like the square of the grid's step, and the phase "
         "plane gives the grid's optimum of time on far more nodes)",
