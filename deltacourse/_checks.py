@@ -45,6 +45,7 @@ __all__ = [
     "nonnegative",
     "fraction",
     "interval",
+    "reals",
     "array",
     "point",
     "points",
@@ -117,7 +118,12 @@ def work(amount: float, what: str, limit: float, advice: str) -> None:
     ValueError: the number of transitions n_s x n_v x n_v is 2.5e+09, more than the 1e+08 allowed: take fewer velocity values
     """
     if not amount <= limit:
-        raise ValueError(f"{what} is {amount:.3g}, more than the {limit:.3g} allowed: {advice}")
+        raise ValueError(f"{what} is {_size(amount)}, more than the {_size(limit)} allowed: {advice}")
+
+
+def _size(x: float) -> str:
+    """A size for a message: whole numbers below ten million as they are, others in three digits."""
+    return f"{int(x)}" if math.isfinite(x) and x == int(x) and abs(x) < 1e7 else f"{x:.3g}"
 
 
 def _interval(low, high, low_open: bool, high_open: bool) -> str:
@@ -199,6 +205,22 @@ def _floats(value: Any) -> np.ndarray | None:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         return None
+
+
+def reals(value: Any, name: str) -> np.ndarray:
+    """Finite real numbers of any shape, as a float array (the caller checks the shape it allows).
+
+    >>> reals("20", "tau0")
+    Traceback (most recent call last):
+    ...
+    ValueError: tau0 must be real numbers, got '20'
+    """
+    a = _floats(value)
+    if a is None:
+        raise ValueError(f"{name} must be real numbers, got {shown(value)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains non-finite values: {shown(value)}")
+    return a
 
 
 def array(value: Any, name: str, shape: Sequence[int | None], min_rows: int = 0, rows: str = "rows") -> np.ndarray:

@@ -53,6 +53,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from ._checks import instance, limits, number, option, point, positive, work
 from .dynamics import _euler_lagrange_function, inverse_dynamics
 from .path_dynamics import as_joint_path, torque_limits
 from .robot import DeltaRobot, UnreachableError
@@ -76,6 +77,8 @@ __all__ = [
 
 #: the control laws of :func:`track`
 LAWS = ("computed-torque", "pd-gravity")
+#: the most integration steps of :func:`track` (about 0.1 ms each)
+MAX_STEPS = 100_000
 
 
 # ====================================================================== the reference
@@ -159,8 +162,7 @@ def plan_reference(robot: DeltaRobot, path, trajectory: Trajectory) -> Reference
     >>> bool(np.allclose(th, plan.theta)) and bool(np.allclose(dth, plan.dtheta))
     True
     """
-    if not isinstance(trajectory, Trajectory):
-        raise TypeError(f"trajectory must be a deltacourse.trajectory.Trajectory, got {type(trajectory).__name__}")
+    instance(trajectory, "trajectory", Trajectory, "a deltacourse.trajectory.Trajectory")
     jp = as_joint_path(robot, path)
     s = np.asarray(trajectory.s, dtype=float)
     sdot = np.asarray(trajectory.sdot, dtype=float)
@@ -188,11 +190,8 @@ def still_reference(theta, duration: float) -> Reference:
     >>> th.tolist(), float(abs(dth).max() + abs(ddth).max())
     ([[0.1, 0.2, 0.3], [0.1, 0.2, 0.3]], 0.0)
     """
-    th = np.asarray(theta, dtype=float)
-    if th.shape != (3,) or not np.all(np.isfinite(th)):
-        raise ValueError(f"theta must be three finite joint angles, got {theta!r}")
-    if not (np.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
+    th = point(theta, "theta", 3)
+    duration = positive(duration, "duration")
 
     def evaluate(t, side="right"):
         m = np.atleast_1d(np.asarray(t, dtype=float)).size
@@ -213,9 +212,8 @@ def with_mass_error(robot: DeltaRobot, error: float) -> DeltaRobot:
     >>> round(heavy.m_nt / robot.m_nt, 12), round(heavy.ib / robot.ib, 12), heavy.la == robot.la
     (1.1, 1.1, True)
     """
-    if not (np.isfinite(error) and error > -1):
-        raise ValueError(f"error must be a number above -1 (a share of the masses), got {error!r}")
-    f = 1.0 + float(error)
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
+    f = 1.0 + number(error, "error (a share of the masses)", low=-1.0, low_open=True)
     return replace(
         robot,
         ma=robot.ma * f,
@@ -270,11 +268,8 @@ def gains(omega_n: float, zeta: float = 1.0) -> tuple[float, float]:
     >>> gains(20.0, 1.0)
     (400.0, 40.0)
     """
-    if not (np.isfinite(omega_n) and omega_n > 0):
-        raise ValueError(f"omega_n must be a positive number (rad/s), got {omega_n!r}")
-    if not (np.isfinite(zeta) and zeta > 0):
-        raise ValueError(f"zeta must be a positive number, got {zeta!r}")
-    return float(omega_n) ** 2, 2.0 * float(zeta) * float(omega_n)
+    omega_n, zeta = positive(omega_n, "omega_n"), positive(zeta, "zeta")
+    return omega_n**2, 2.0 * zeta * omega_n
 
 
 def commanded_acceleration(theta, dtheta, ref, kp, kd) -> np.ndarray:
@@ -348,8 +343,10 @@ def saturate(tau, tau_max) -> np.ndarray:
     """
     if isinstance(tau, ca.SX):
         return ca.fmin(ca.fmax(tau, -tau_max), tau_max)
-    tm = np.asarray(tau_max, dtype=float)
-    return np.clip(np.asarray(tau, dtype=float), -tm, tm)
+    tq = np.asarray(tau, dtype=float)
+    if tq.ndim == 0 or tq.shape[-1] != 3:
+        raise ValueError(f"tau must have shape (3,) or (m, 3), got shape {tq.shape}")
+    return np.clip(tq, -limits(tau_max, "tau_max"), limits(tau_max, "tau_max"))
 
 
 def saturation_share(t, tau_law, tau_max) -> float:
@@ -370,7 +367,7 @@ def saturation_share(t, tau_law, tau_max) -> float:
         raise ValueError("t must hold at least two strictly increasing times")
     if tl.shape != (tt.size, 3):
         raise ValueError(f"tau_law must have shape ({tt.size}, 3), got {tl.shape}")
-    over = np.any(np.abs(tl[:-1]) > np.asarray(tau_max, dtype=float) * (1 + 1e-9), axis=1)
+    over = np.any(np.abs(tl[:-1]) > limits(tau_max, "tau_max") * (1 + 1e-9), axis=1)
     return float(np.sum(np.diff(tt)[over]) / (tt[-1] - tt[0]))
 
 
@@ -545,7 +542,7 @@ def track(
         Gains in 1/s² and 1/s for computed torque (gains of the error's acceleration), in N m/rad and
         N m s/rad for PD + gravity; a scalar means that value times the identity.
     dt : float, optional
-        Largest step in s (default 5e-4 s). The steps also end on the plan's nodes, so a plan of
+        Largest step in s (default 5e-4 s); at most :data:`MAX_STEPS` steps in all. The steps also end on the plan's nodes, so a plan of
         ``n`` intervals takes at least ``n`` steps. Between the nodes everything is smooth unless a
         motor saturates, and RK4's error falls like ``dt⁴``: with the exact model the error stays at
         about 1e-9 rad; with a model error, a quarter of the default step changes the largest error
@@ -584,19 +581,22 @@ def track(
     ...
     ValueError: law must be one of ('computed-torque', 'pd-gravity'), got 'pid'
     """
-    if law not in LAWS:
-        raise ValueError(f"law must be one of {LAWS}, got {law!r}")
+    option(law, "law", LAWS)
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     reference = _as_reference(robot, reference)
-    model = robot if model is None else model
-    if not isinstance(model, DeltaRobot):
-        raise TypeError(f"model must be a DeltaRobot, got {type(model).__name__}")
+    model = robot if model is None else instance(model, "model", DeltaRobot, "a DeltaRobot")
     kp_m, kd_m = _gain_matrix(kp, "kp"), _gain_matrix(kd, "kd")
-    dt = 5e-4 if dt is None else dt
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    dt = 5e-4 if dt is None else positive(dt, "dt")
     _, tmax = torque_limits(robot, tau_max)
+    breaks = np.asarray(reference.breaks, dtype=float)
+    work(
+        (breaks[-1] - breaks[0]) / dt + len(breaks),
+        f"the number of steps of {dt:g} s over the reference's {breaks[-1] - breaks[0]:g} s",
+        MAX_STEPS,
+        "take a larger dt (RK4's error falls like dt^4: the default 5e-4 s is accurate to about 1e-9 rad)",
+    )
 
-    t = _step_times(np.asarray(reference.breaks, dtype=float), dt)
+    t = _step_times(breaks, dt)
     h = np.diff(t)
     m = len(t)
     # the RK4 stages need the reference (theta, thetadot, thetaddot in one row of 9) at t_j (row j of r), at
@@ -604,11 +604,8 @@ def track(
     r = np.hstack(reference.evaluate(np.concatenate([t, t[:-1] + 0.5 * h])))
     r_end = np.hstack(reference.evaluate(t[1:], side="left"))
 
-    th = r[0, :3].copy() if theta0 is None else np.asarray(theta0, dtype=float)
-    dth = r[0, 3:6].copy() if dtheta0 is None else np.asarray(dtheta0, dtype=float)
-    for name, v in (("theta0", th), ("dtheta0", dth)):
-        if v.shape != (3,) or not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be three finite numbers, got {v!r}")
+    th = r[0, :3].copy() if theta0 is None else point(theta0, "theta0", 3)
+    dth = r[0, 3:6].copy() if dtheta0 is None else point(dtheta0, "dtheta0", 3)
 
     stage = _Evaluator(_closed_loop(robot, model, law), np.concatenate([kp_m.ravel("F"), kd_m.ravel("F"), tmax]))
 

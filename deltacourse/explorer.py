@@ -42,8 +42,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.transforms import Bbox
 
+from ._checks import count, function, instance, number, positive, shown, work
+
 STATIC_ENV = "DELTACOURSE_STATIC_WIDGETS"
 MAX_PANES = 200
+#: the most values of one control (a slider has fewer pixels than that)
+MAX_VALUES = 1001
 #: inches of canvas drawn around a pane's figure, for what sticks out of it (:func:`_png`)
 MARGIN = 1.0
 
@@ -95,11 +99,32 @@ def slider(
     >>> slider("z [m]", [-0.5, -0.4, -0.3]).value
     -0.4
     """
-    vals = tuple(float(v) if isinstance(v, (float, np.floating)) else v for v in values)
-    if len(vals) < 2 or any(b <= a for a, b in zip(vals, vals[1:])):
-        raise ValueError("a slider needs at least two increasing values")
+    vals = tuple(_values(values, "values"))
+    vals = tuple(float(number(v, "every value of a slider")) if not _is_int(v) else int(v) for v in vals)
+    count(len(vals), "the number of a slider's values", 2, MAX_VALUES, "a slider shows no more")
+    if any(b <= a for a, b in zip(vals, vals[1:])):
+        raise ValueError(f"a slider needs at least two increasing values, got {shown(list(vals))}")
+    if live_step is not None:
+        live_step = positive(live_step, "live_step")
+        if live_step > vals[-1] - vals[0]:
+            raise ValueError(f"live_step {live_step:g} is larger than the slider's range {vals[-1] - vals[0]:g}")
     start = vals[len(vals) // 2] if value is None else vals[_index_of(vals, value)]
     return Control("slider", description, vals, tuple(_label(v, fmt) for v in vals), start, live_step)
+
+
+def _values(values: Any, name: str) -> tuple:
+    """The values of a control as a tuple: any iterable but a string."""
+    try:
+        if isinstance(values, (str, bytes)):
+            raise TypeError
+        return tuple(values)
+    except TypeError:
+        raise ValueError(f"{name} must be a sequence, got {shown(values)}") from None
+
+
+def _is_int(v: Any) -> bool:
+    """A Python or NumPy integer (not a bool): an IntSlider's value."""
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 
 
 def choice(
@@ -110,10 +135,11 @@ def choice(
     >>> choice("path", ["spiral", "helix"]).value
     'spiral'
     """
-    opts = tuple(options)
+    opts = _values(options, "options")
     labs = tuple(labels) if labels is not None else tuple(_label(o, None) for o in opts)
     if len(labs) != len(opts) or not opts:
         raise ValueError("a choice needs options and as many labels")
+    count(len(opts), "the number of a choice's options", 1, MAX_VALUES, "a menu shows no more")
     start = opts[0] if value is None else opts[_index_of(opts, value)]
     return Control("choice", description, opts, labs, start)
 
@@ -146,7 +172,7 @@ def render(draw: Callable[..., Any], values: dict[str, Any], dpi: int = 80) -> s
     """
     out = io.StringIO()
     before = set(plt.get_fignums())
-    with contextlib.redirect_stdout(out), plt.ioff():
+    with contextlib.redirect_stdout(out), plt.ioff(), _closing_on_error(before):
         returned = draw(**values)
     parts = []
     if out.getvalue():
@@ -161,6 +187,17 @@ def render(draw: Callable[..., Any], values: dict[str, Any], dpi: int = 80) -> s
     if isinstance(returned, str):
         parts.append(returned)
     return "".join(parts)
+
+
+@contextlib.contextmanager
+def _closing_on_error(before: set):
+    """If the block raises, close the figures it opened (those not in ``before``) before the error goes on."""
+    try:
+        yield
+    except BaseException:
+        for num in set(plt.get_fignums()) - before:
+            plt.close(num)
+        raise
 
 
 def _png(fig, dpi: int) -> bytes:
@@ -320,6 +357,12 @@ def explorer(
         ``children[0]`` holds the controls, ``children[1]`` the output (an ``Output`` widget when live,
         nested ``Stack`` widgets when static).
     """
+    function(draw, "draw", "draw(**values)")
+    if not controls:
+        raise ValueError("explorer needs at least one control, e.g. explorer(draw, a=slider('a', [1, 2, 3]))")
+    for name, c in controls.items():
+        instance(c, f"the control {name}", Control, "a Control from slider(), choice() or toggle()")
+    dpi = count(dpi, "dpi", 10, 600)
     static = is_static() if static is None else static
     names = list(controls)
     ws = {n: _control_widget(c, static) for n, c in controls.items()}
@@ -345,7 +388,8 @@ def explorer(
         values = {n: _value(controls[n], ws[n]) for n in names}
         with out:
             out.clear_output(wait=True)
-            draw(**values)
+            with _closing_on_error(set(plt.get_fignums())):
+                draw(**values)
             plt.show()
 
     for w in ws.values():
@@ -359,18 +403,30 @@ def explorer(
 
 def pane(box: widgets.VBox, **values: Any) -> str:
     """The HTML of the static pane that ``box`` (from :func:`explorer`) shows for ``values``."""
+    controls = getattr(box, "controls", None)
+    if not controls:
+        raise ValueError("pane needs a study that explorer(..., static=True) precomputed")
+    unknown = sorted(set(values) - set(controls))
+    if unknown:
+        raise ValueError(f"the study has no control {', '.join(unknown)} (its controls: {', '.join(controls)})")
     node = box.children[1]
-    for name, c in box.controls.items():
+    for name, c in controls.items():
         node = node.children[_index_of(c.values, values.get(name, c.value))]
     return node.value
 
 
 def grid(start: float, stop: float, step: float) -> list[float]:
-    """Values from ``start`` to ``stop`` (both included) in steps of ``step``, rounded to the step.
+    """Values from ``start`` to ``stop`` (both included) in steps of ``step``, rounded to the step (at most
+    :data:`MAX_VALUES` of them).
 
     >>> grid(-0.1, 0.1, 0.05)
     [-0.1, -0.05, 0.0, 0.05, 0.1]
     """
+    start, stop, step = number(start, "start"), number(stop, "stop"), positive(step, "step")
+    if stop < start:
+        raise ValueError(f"stop must not lie below start, got start = {start:g}, stop = {stop:g}")
+    work((stop - start) / step + 1, "the number of values (stop - start) / step + 1", MAX_VALUES,
+         "take a larger step: a slider shows no more")
     n = int(round((stop - start) / step))
     decimals = max(0, -int(np.floor(np.log10(step))) + 2)
     return [round(start + k * step, decimals) + 0.0 for k in range(n + 1)]

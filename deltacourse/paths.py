@@ -43,7 +43,7 @@ import numpy as np
 from scipy.interpolate import BPoly, CubicSpline
 from scipy.optimize import minimize_scalar
 
-from ._checks import array, count, function, instance, number
+from ._checks import array, count, function, instance
 from .robot import DeltaRobot, UnreachableError
 
 __all__ = ["CartesianPath", "JointPath", "SINGULARITY_MARGIN", "MAX_KNOTS"]

@@ -38,7 +38,8 @@ from importlib import resources
 import numpy as np
 
 from . import dynamics
-from ._checks import array, count, fraction, nonnegative, number, positive, seed as check_seed
+from ._checks import array, count, fraction, nonnegative, number, positive
+from ._checks import seed as check_seed
 from .kinematics import _E, PHI, _as_batch, _trilaterate, fk_symbolic, ik_coefficients, ik_roots, ik_symbolic
 
 __all__ = [

@@ -134,7 +134,7 @@ def test_bad_input_raises():
         ctl.track(ROBOT, ref, kd=[1.0, 2.0])
     with pytest.raises(ValueError, match="dt must be a positive"):
         ctl.track(ROBOT, ref, dt=0.0)
-    with pytest.raises(ValueError, match="theta0 must be three finite numbers"):
+    with pytest.raises(ValueError, match="theta0 contains non-finite values"):
         ctl.track(ROBOT, ref, theta0=[0.0, np.nan, 0.0])
     with pytest.raises(ValueError, match="tau_max must be positive"):
         ctl.track(ROBOT, ref, tau_max=0.0)
@@ -145,7 +145,7 @@ def test_bad_input_raises():
         ctl.plan_reference(ROBOT, other, traj)
     with pytest.raises(ValueError, match="duration must be a positive"):
         ctl.still_reference([0.1, 0.2, 0.3], -1.0)
-    with pytest.raises(ValueError, match="error must be a number above -1"):
+    with pytest.raises(ValueError, match=r"error \(a share of the masses\) must be a finite number > -1"):
         ctl.with_mass_error(ROBOT, -1.0)
     with pytest.raises(ValueError, match="omega_n must be a positive"):
         ctl.gains(0.0)

@@ -16,9 +16,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.sparse import csr_matrix
 
-from .geometry import GRAZING_TOL, ArrayLike, Obstacle, path_length
 from .._checks import array, count, fraction, shown, work
 from .._checks import seed as check_seed
+from .geometry import GRAZING_TOL, ArrayLike, Obstacle, path_length
 from .result import PlanResult, Query, _failure, _trivial, _verified
 from .roadmap import _learn_and_query, _shortcut
 

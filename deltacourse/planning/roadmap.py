@@ -16,6 +16,8 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.spatial import cKDTree
 
+from .._checks import count, instance
+from .._checks import seed as check_seed
 from .geometry import (
     ArrayLike,
     Obstacle,
@@ -27,9 +29,7 @@ from .geometry import (
     is_collision_free,
     path_length,
 )
-from .._checks import count, instance, seed as check_seed
 from .result import PlanResult, Query, _failure, _route, _trivial, _verified, _weighted_graph
-
 
 #: the most nodes of a roadmap (a million links to check at k = 10), and of neighbours of a node
 MAX_NODES = 100_000

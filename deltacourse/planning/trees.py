@@ -34,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import ArrayLike, Obstacle, _SceneCheck, path_length
 from .._checks import count, fraction, positive
 from .._checks import seed as check_seed
+from .geometry import ArrayLike, Obstacle, _SceneCheck, path_length
 from .result import PlanResult, Query, _failure, _trivial, _verified
 from .roadmap import sample_free
 

@@ -11,11 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from .._checks import count, instance, nonnegative
 from ..paths import CartesianPath
 from ..planning import is_collision_free
 from ..robot import DeltaRobot, UnreachableError
 from ..trajectory import evaluate_dense, phase_plane
-from .common import _check_n, _distinct, _min_distance
+from ..trajectory.phaseplane import MAX_NODES
+from .common import _distinct, _min_distance
 from .problem import SPPTOSolution
 from .twostep import TwoStepSolution
 
@@ -103,7 +105,9 @@ def certify(robot: DeltaRobot, solution, n: int = 1000, time_tolerance: float = 
     -------
     Certificate
     """
-    n = _check_n(n, 1)
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
+    n = count(n, "n", 2, MAX_NODES, "a thousand intervals resolve the C² curve")
+    time_tolerance = nonnegative(time_tolerance, "time_tolerance")
     if isinstance(solution, TwoStepSolution):
         return _certify_two_step(robot, solution, n, time_tolerance)
     if not isinstance(solution, SPPTOSolution):
@@ -131,6 +135,8 @@ def _certify_sppto(robot: DeltaRobot, solution: SPPTOSolution, n: int, time_tole
     if np.isfinite(ratio) and abs(ratio - 1) > time_tolerance:
         notes.append(f"DMOC time differs from the phase-plane time by {100 * (ratio - 1):+.1f} %")
     passed = bool(free and spline_free and tr <= 1 + 1e-6 and np.isfinite(ratio) and abs(ratio - 1) <= time_tolerance)
+    if not passed and not notes:  # every check that failed says so above; this is a guard, not a verdict
+        notes.append("a check failed")
     return Certificate(
         "sppto",
         bool(free),
@@ -192,6 +198,8 @@ def _certify_two_step(robot: DeltaRobot, solution: TwoStepSolution, n: int, time
         notes.append("the path enters an obstacle")
     if tr > 1 + 1e-6:
         notes.append("torque limit exceeded at the nodes")
+    if not abs(ratio - 1) <= time_tolerance:
+        notes.append(f"its time differs from the phase-plane time on n = {n} by {100 * (ratio - 1):+.1f} %")
     return Certificate(
         "two-step",
         bool(free),

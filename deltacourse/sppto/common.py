@@ -6,7 +6,11 @@ import math
 
 import numpy as np
 
+from .._checks import count, nonnegative, point
 from ..robot import DeltaRobot, UnreachableError
+
+#: the most intervals of an SPPTO problem (its NLP grows with them; a few hundred take some seconds)
+MAX_INTERVALS = 400
 
 #: the genetic algorithm's parameters of Table 4.1 (path guesses and the two-step method's GA plans)
 _GA_TABLE_4_1: dict = dict(generations=200, population=15, elitism=0.2, mutation=0.015, crossover=0.75)
@@ -14,12 +18,7 @@ _GA_TABLE_4_1: dict = dict(generations=200, population=15, elitism=0.2, mutation
 
 def _point3(p, name: str) -> np.ndarray:
     """``p`` as a finite 3-D point (a new float array)."""
-    a = np.asarray(p, dtype=float)
-    if a.shape != (3,):
-        raise ValueError(f"{name} must be a 3-D point (x, y, z), got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains non-finite values: {a.tolist()}")
-    return a
+    return point(p, name, 3)
 
 
 def _check_endpoint(robot: DeltaRobot, p: np.ndarray, name: str, obstacles: tuple, clearance: float) -> None:
@@ -33,19 +32,14 @@ def _check_endpoint(robot: DeltaRobot, p: np.ndarray, name: str, obstacles: tupl
             raise ValueError(f"{name} {p.tolist()} lies inside obstacle {i} ({o!r}) at clearance {clearance}")
 
 
-def _check_n(n, minimum: int) -> int:
-    """A number of intervals: an integer (not a bool) ``>= minimum``."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or int(n) < minimum:
-        raise ValueError(f"n must be an integer >= {minimum}, got {n!r}")
-    return int(n)
+def _check_n(n, minimum: int, name: str = "n") -> int:
+    """A number of intervals: an integer from ``minimum`` to :data:`MAX_INTERVALS`."""
+    return count(n, name, minimum, MAX_INTERVALS, "a rest-to-rest motion is resolved by far fewer intervals")
 
 
 def _finite_nonneg(x, name: str) -> float:
     """A finite number ``>= 0``."""
-    v = float(x)
-    if not (math.isfinite(v) and v >= 0):
-        raise ValueError(f"{name} must be a finite number >= 0, got {x!r}")
-    return v
+    return nonnegative(x, name)
 
 
 def _frozen(a) -> np.ndarray:

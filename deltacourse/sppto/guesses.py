@@ -19,6 +19,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from .._checks import array, instance, mapping, option, reals
 from ..dmoc import discrete_inverse_dynamics
 from ..paths import CartesianPath
 from ..planning import _as_obstacles, ga, is_collision_free, shortest_path
@@ -63,9 +64,7 @@ def resample_polyline(points, n: int) -> np.ndarray:
     >>> resample_polyline([[0.0, 0.0], [1.0, 0.0], [1.0, 3.0]], 4).tolist()
     [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 2.0], [1.0, 3.0]]
     """
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or len(p) < 2 or not np.all(np.isfinite(p)):
-        raise ValueError(f"points must be a finite polyline of shape (m, d) with m >= 2, got {p.shape}")
+    p = array(points, "points", (None, None), 2, "points")
     n = _check_n(n, 1)
     seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
     keep = seg > 1e-12
@@ -131,8 +130,7 @@ def initial_path(
     s0, g0 = _point3(start, "start"), _point3(goal, "goal")
     obs = _as_obstacles(obstacles)
     n = _check_n(n, 1)
-    if side not in ("left", "right"):
-        raise ValueError(f"side must be 'left' or 'right', got {side!r}")
+    option(side, "side", ("left", "right"))
     b = np.asarray(DeltaRobot().workspace[:2] if bounds is None else bounds, dtype=float)
     d = g0[:2] - s0[:2]
     dist = float(np.hypot(*d))
@@ -152,11 +150,9 @@ def initial_path(
 
 def _as_guess_points(path0, start: np.ndarray, goal: np.ndarray, n: int) -> np.ndarray:
     """``path0`` as ``n + 1`` nodes from start to goal (a 2-D polyline gets ``z`` interpolated by arc length)."""
-    p = np.asarray(path0, dtype=float)
+    p = reals(path0, "path0")
     if p.ndim != 2 or p.shape[1] not in (2, 3) or len(p) < 2:
-        raise ValueError(f"path0 must be a polyline of shape (m, 2) or (m, 3), got {p.shape}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError("path0 contains non-finite values")
+        raise ValueError(f"path0 must be a polyline of shape (m, 2) or (m, 3), got shape {p.shape}")
     if p.shape[1] == 2:
         seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
         w = np.concatenate([[0.0], np.cumsum(seg)])
@@ -188,8 +184,7 @@ def thesis_guesses(example: int) -> list[dict]:
     >>> [g["label"] for g in thesis_guesses(1)][:2]
     ['set 1 (20 N m, 0.1 s)', 'set 2 (20 N m, 0.25 s)']
     """
-    if example not in THESIS_GUESSES:
-        raise ValueError(f"example must be 1 or 2, got {example!r}")
+    option(example, "example", tuple(THESIS_GUESSES))
     return [
         {"tau0": t, "h0": h, "label": f"set {i + 1} ({t:g} N m, {h:g} s)"}
         for i, (t, h) in enumerate(THESIS_GUESSES[example])
@@ -214,8 +209,10 @@ def path_guesses(
     Each guess has ``h0=None`` (time steps from a phase-plane timing of the guess) and ``tau0=None``
     (torques from the discrete inverse dynamics of that motion).
     """
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     s0, g0 = _point3(start, "start"), _point3(goal, "goal")
     obs = _as_obstacles(obstacles)
+    ga_options = mapping(ga_options, "ga_options")
     bounds = tuple(tuple(b) for b in robot.workspace[:2])
     out = []
     exact = shortest_path(s0[:2], g0[:2], obs, bounds, clearance=clearance)
@@ -298,8 +295,7 @@ def _default_label(tau0, h0, path0, side: str) -> str:
 
 def _guess_steps(problem: SPPTOProblem, points: np.ndarray, h0, n: int) -> np.ndarray:
     """``h0`` (None: a phase-plane timing of the nodes) as ``(n,)`` steps within ``h_bounds``."""
-    h = _timing_guess(problem.robot, points) if h0 is None else h0
-    h = np.asarray(h, dtype=float)
+    h = _timing_guess(problem.robot, points) if h0 is None else reals(h0, "h0")
     h = np.full(n, float(h)) if h.ndim == 0 else h.ravel()
     if h.shape != (n,) or not (np.all(np.isfinite(h)) and np.all(h > 0)):
         raise ValueError(f"h0 must be positive and finite, a scalar or shape ({n},), got {np.shape(h)}")
@@ -312,7 +308,7 @@ def _guess_torques(robot: DeltaRobot, points: np.ndarray, tau0, h: np.ndarray, n
     if tau0 is None:
         forces = discrete_inverse_dynamics(cartesian_mechanics(robot), points, h)
         tau0 = _torques_from_forces(robot, points, forces)
-    tau = np.asarray(tau0, dtype=float)
+    tau = reals(tau0, "tau0")
     if tau.ndim == 0 or tau.shape == (3,):
         tau = np.broadcast_to(tau, (n, 3)).copy()
     if tau.shape != (n, 3) or not np.all(np.isfinite(tau)):

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from tqdm import tqdm
 
+from .._checks import number, positive, shown
 from ..robot import DeltaRobot
 from .problem import SPPTOSolution
 from .solve import sppto
@@ -93,6 +94,8 @@ def multi_start(
 
 def _guess_options(guesses: Iterable) -> list[dict]:
     """Each guess as the keyword arguments of :func:`sppto` it stands for, with a label."""
+    if isinstance(guesses, (str, bytes, Mapping)) or not isinstance(guesses, Iterable):
+        raise ValueError(f"guesses must be a sequence of guesses, got {shown(guesses)}")
     out = []
     for i, g in enumerate(guesses):
         if isinstance(g, Mapping):
@@ -100,9 +103,10 @@ def _guess_options(guesses: Iterable) -> list[dict]:
         else:
             try:
                 t, h = g
-            except (TypeError, ValueError):
-                raise ValueError(f"guess {i} must be a pair (tau0, h0) or a mapping, got {g!r}") from None
-            d = {"tau0": t, "h0": h, "label": f"({t:g} N m, {h:g} s)"}
+                label = f"({number(t, f'tau0 of guess {i}'):g} N m, {positive(h, f'h0 of guess {i}'):g} s)"
+            except (TypeError, ValueError) as err:
+                raise ValueError(f"guess {i} must be a pair (tau0, h0) of numbers or a mapping, got {g!r} ({err})") from None
+            d = {"tau0": t, "h0": h, "label": label}
         unknown = set(d) - {"tau0", "h0", "path0", "side", "warm_start", "label"}
         if unknown:
             raise ValueError(f"guess {i} has unknown keys {sorted(unknown)}")

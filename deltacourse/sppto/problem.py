@@ -9,13 +9,13 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
+from .._checks import instance, interval, mapping, number, option
 from ..dmoc import node_velocities
 from ..paths import CartesianPath
 from ..planning import _as_obstacles, is_collision_free
@@ -70,18 +70,16 @@ class SPPTOProblem:
         UnreachableError
             Start or goal out of reach.
         """
+        instance(robot, "robot", DeltaRobot, "a DeltaRobot")
         s0, g0 = _point3(start, "start"), _point3(goal, "goal")
         obs = _as_obstacles(obstacles)
         c = _finite_nonneg(clearance, "clearance")
         wl, wt = _finite_nonneg(weight_length, "weight_length"), _finite_nonneg(weight_time, "weight_time")
         if wl == 0 and wt == 0:
             raise ValueError("weight_length and weight_time cannot both be zero")
-        if avoid not in _AVOID:
-            raise ValueError(f"avoid must be one of {_AVOID}, got {avoid!r}")
-        ratio = None if step_ratio is None else float(step_ratio)
-        if ratio is not None and not (math.isfinite(ratio) and ratio >= 1):
-            raise ValueError(f"step_ratio must be a finite number >= 1 or None, got {step_ratio!r}")
-        h_bounds = _step_bounds(h_bounds)
+        option(avoid, "avoid", _AVOID)
+        ratio = None if step_ratio is None else number(step_ratio, "step_ratio (or None)", low=1.0)
+        h_bounds = interval(h_bounds, "h_bounds")
         _check_endpoint(robot, s0, "start", obs, c)
         _check_endpoint(robot, g0, "goal", obs, c)
         if np.allclose(s0, g0, atol=1e-12):
@@ -102,22 +100,8 @@ class SPPTOProblem:
         )
 
 
-def _step_bounds(h_bounds) -> tuple[float, float]:
-    try:
-        h_lo, h_hi = (float(v) for v in h_bounds)
-    except (TypeError, ValueError):
-        raise ValueError(f"h_bounds must be a pair (lower, upper), got {h_bounds!r}") from None
-    if not (math.isfinite(h_lo) and math.isfinite(h_hi) and 0 < h_lo < h_hi):
-        raise ValueError(f"h_bounds must satisfy 0 < lower < upper < inf, got {h_bounds!r}")
-    return h_lo, h_hi
-
-
 def _options(opts) -> dict | None:
-    if opts is None:
-        return None
-    if not isinstance(opts, Mapping):
-        raise ValueError(f"ipopt_options must be a mapping, got {opts!r}")
-    return dict(opts)
+    return None if opts is None else mapping(opts, "ipopt_options")
 
 
 @dataclass(frozen=True, eq=False)

@@ -8,8 +8,9 @@ and read the solution (:mod:`~deltacourse.sppto.program`).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
+from .._checks import instance, shown
 from ..robot import DeltaRobot
 from .common import _check_n
 from .guesses import _interpolate, _make_guess
@@ -159,7 +160,8 @@ def refine(solution: SPPTOSolution, n_new: int, **kwargs) -> SPPTOSolution:
         Guess options of :func:`sppto` (``label``; ``tau0``, ``h0``, ``path0``, ``side`` are
         overridden by the warm start); the problem itself, IPOPT's options included, is the solution's.
     """
-    n_new = _check_n(n_new, 2)
+    instance(solution, "solution", SPPTOSolution, "an SPPTOSolution (of sppto)")
+    n_new = _check_n(n_new, 2, "n_new")
     guess = _make_guess(solution.problem, n_new, warm_start=_interpolate(solution, n_new), **kwargs)
     return _solve(solution.problem, guess)
 
@@ -175,7 +177,9 @@ def continuation(
     -------
     tuple of SPPTOSolution, one per entry of ``ns``.
     """
-    ns = [_check_n(k, 2) for k in ns]
+    if isinstance(ns, (str, bytes)) or not isinstance(ns, Iterable):
+        raise ValueError(f"ns must be a sequence of numbers of intervals, e.g. (10, 20, 40), got {shown(ns)}")
+    ns = [_check_n(k, 2, "every entry of ns") for k in ns]
     if not ns:
         raise ValueError("ns must not be empty")
     ipopt = kwargs.pop("ipopt_options", None)

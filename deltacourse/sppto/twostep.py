@@ -16,10 +16,12 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import count, instance, mapping, option, positive, work
 from ..paths import CartesianPath
-from ..planning import _as_obstacles, ga, is_collision_free, shortest_path
+from ..planning import _as_obstacles, ga, is_collision_free, path_length, shortest_path
 from ..robot import DeltaRobot
 from ..trajectory import phase_plane
+from ..trajectory.phaseplane import MAX_NODES
 from .common import _GA_TABLE_4_1, _check_endpoint, _finite_nonneg, _frozen, _point3
 
 _SAFETY = 1e-6  # m: extra clearance of the two-step plans, so that a touching path stays outside after smoothing
@@ -166,14 +168,19 @@ def two_step(
         ``converged=False`` (with the reason) if the planner found no path.
     """
     t0 = time.perf_counter()
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     s0, g0 = _point3(start, "start"), _point3(goal, "goal")
     obs = _as_obstacles(obstacles)
     c = _finite_nonneg(clearance, "clearance")
     r = _finite_nonneg(fillet, "fillet")
     _check_endpoint(robot, s0, "start", obs, c)
     _check_endpoint(robot, g0, "goal", obs, c)
-    if planner not in ("shortest", "ga"):
-        raise ValueError(f"planner must be 'shortest' or 'ga', got {planner!r}")
+    option(planner, "planner", ("shortest", "ga"))
+    spacing = positive(spacing, "spacing")
+    n = count(n, "n", 2, MAX_NODES, "a thousand intervals resolve the path")
+    weight_length, weight_time = (_finite_nonneg(w, k) for k, w in (("weight_length", weight_length),
+                                                                     ("weight_time", weight_time)))  # fmt: skip
+    ga_options = mapping(ga_options, "ga_options")
     bounds = tuple(tuple(b) for b in robot.workspace[:2])
     if planner == "shortest":
         plan, xy, used = _plan_shortest(s0, g0, obs, bounds, c, r)
@@ -182,6 +189,7 @@ def two_step(
     setting = dict(planner=planner, obstacles=obs, clearance=c, weight_length=weight_length, weight_time=weight_time)
     if xy is None:
         return TwoStepSolution.no_path(plan, r, time.perf_counter() - t0, **setting)
+    work(path_length(xy) / spacing, "the number of waypoints, the path's length / spacing,", 100_000, "take a larger spacing")
     pts = _at_height(_densify(xy, spacing), s0[2], g0[2])
     path = CartesianPath.from_waypoints(pts, robot, name=f"two-step ({planner})")
     traj = phase_plane(robot, path, n=n)

@@ -15,9 +15,9 @@ from functools import lru_cache
 
 import numpy as np
 
+from .._checks import option
 from ..dmoc import DiscreteMechanics, DMOCSolution, discretize, solve_fixed_nodes, solve_on_path
 from ..dmoc.solution import _increasing_nodes, _limit_vector
-from .._checks import option
 from ..dynamics import lagrangian_symbolic
 from ..path_dynamics import PathDynamics, acceleration_bounds, as_joint_path, torque_limits
 from ..robot import DeltaRobot
