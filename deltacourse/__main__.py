@@ -22,6 +22,7 @@ from collections.abc import Sequence
 
 from . import __version__
 from .reproduce import reproduce
+from .reproduce.report import writable_folder
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -69,6 +70,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 1
     if args.command == "reproduce":
+        try:
+            writable_folder(args.out)  # before the computation, which takes a while
+        except ValueError as err:
+            parser.error(f"--out: {err}")
         result = reproduce(quick=args.quick, progress=not args.no_progress)
         paths = result.write(args.out)  # first, so that a closed pipe (``| head``) cannot lose them
         try:

@@ -112,10 +112,10 @@ def count(value: Any, name: str, minimum: int = 0, maximum: int | None = None, a
 def work(amount: float, what: str, limit: float, advice: str) -> None:
     """Refuse a computation whose size, often a product of several arguments, exceeds ``limit``.
 
-    >>> work(2.5e9, "the number of transitions n_s x n_v x n_v", 1e8, "take fewer velocity values")
+    >>> work(2.5e9, "the number of transitions", 1e8, "take fewer velocity values")
     Traceback (most recent call last):
     ...
-    ValueError: the number of transitions n_s x n_v x n_v is 2.5e+09, more than the 1e+08 allowed: take fewer velocity values
+    ValueError: the number of transitions is 2.5e+09, more than the 1e+08 allowed: take fewer velocity values
     """
     if not amount <= limit:
         raise ValueError(f"{what} is {_size(amount)}, more than the {_size(limit)} allowed: {advice}")

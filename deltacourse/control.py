@@ -542,9 +542,9 @@ def track(
         Gains in 1/s² and 1/s for computed torque (gains of the error's acceleration), in N m/rad and
         N m s/rad for PD + gravity; a scalar means that value times the identity.
     dt : float, optional
-        Largest step in s (default 5e-4 s); at most :data:`MAX_STEPS` steps in all. The steps also end on the plan's nodes, so a plan of
-        ``n`` intervals takes at least ``n`` steps. Between the nodes everything is smooth unless a
-        motor saturates, and RK4's error falls like ``dt⁴``: with the exact model the error stays at
+        Largest step in s (default 5e-4 s); at most :data:`MAX_STEPS` steps in all. The steps also end
+        on the plan's nodes, so a plan of ``n`` intervals takes at least ``n`` steps. Between the nodes
+        everything is smooth unless a motor saturates, and RK4's error falls like ``dt⁴``: with the exact model the error stays at
         about 1e-9 rad; with a model error, a quarter of the default step changes the largest error
         by less than 1e-4 of itself (see the tests).
     tau_max : float or array_like (3,), optional

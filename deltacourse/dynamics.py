@@ -39,6 +39,7 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ._checks import count, positive
 from .kinematics import _as_batch, fk_symbolic
 
 if TYPE_CHECKING:
@@ -337,8 +338,8 @@ def simulate(
     """
     th0, _ = _as_batch(theta0, "theta0")
     dth0, _ = _as_batch(dtheta0, "dtheta0")
-    if not (np.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"t_final must be a positive number, got {t_final!r}")
+    t_final = positive(t_final, "t_final")
+    n_out = count(n_out, "n_out", 2, 1_000_000, "sample the motion more coarsely")
     if callable(torque):
         law = torque
     else:

@@ -23,6 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ._checks import option
 from .paths import CartesianPath
 from .planning import WORKSPACE_XY, Circle, Rectangle, Shape  # WORKSPACE_XY: the x-y box of Table 3.1
 from .robot import thesis_tables
@@ -63,9 +64,8 @@ _Z_SPPTO = -0.34042
 
 
 def _check_example(k) -> int:
-    if k not in (1, 2):
-        raise ValueError(f"the thesis has Examples 1 and 2, got {k!r}")
-    return int(k)
+    """The number of an example of the thesis: 1 or 2."""
+    return int(option(k, "the example (the thesis has Examples 1 and 2)", (1, 2)))
 
 
 def planning(k: int) -> PlanningExample:
@@ -226,6 +226,6 @@ def thesis_table(name: str):
     1
     """
     tables = thesis_tables()
-    if name not in tables:
+    if not isinstance(name, str) or name not in tables:
         raise KeyError(f"no table {name!r}; the tables are {sorted(k for k in tables if not k.startswith('_'))}")
     return tables[name]

@@ -425,8 +425,12 @@ def grid(start: float, stop: float, step: float) -> list[float]:
     start, stop, step = number(start, "start"), number(stop, "stop"), positive(step, "step")
     if stop < start:
         raise ValueError(f"stop must not lie below start, got start = {start:g}, stop = {stop:g}")
-    work((stop - start) / step + 1, "the number of values (stop - start) / step + 1", MAX_VALUES,
-         "take a larger step: a slider shows no more")
+    work(
+        (stop - start) / step + 1,
+        "the number of values (stop - start) / step + 1",
+        MAX_VALUES,
+        "take a larger step: a slider shows no more",
+    )
     n = int(round((stop - start) / step))
     decimals = max(0, -int(np.floor(np.log10(step))) + 2)
     return [round(start + k * step, decimals) + 0.0 for k in range(n + 1)]

@@ -89,6 +89,7 @@ def as_joint_path(robot: DeltaRobot, path) -> JointPath:
     instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     if isinstance(path, JointPath):
         if any(getattr(path.robot, k) != getattr(robot, k) for k in _GEOMETRY):
+
             def text(r):
                 return ", ".join(f"{label} = {getattr(r, k):g} m" for k, label in zip(_GEOMETRY, _LABELS))
 
@@ -333,7 +334,7 @@ class PathDynamics:
 
     @classmethod
     def on_grid(cls, robot: DeltaRobot, path, n: int, tau_max=None, hold: bool = True) -> PathDynamics:
-        """The dynamics at ``n + 1`` equally spaced nodes from 0 to the path's length (``1 <= n <=`` :data:`MAX_NODES`)."""
+        """The dynamics at ``n + 1`` equally spaced nodes from 0 to the path's length (``n <=`` :data:`MAX_NODES`)."""
         n = count(n, "n", 1, MAX_NODES, _FEWER_NODES)
         jp = as_joint_path(robot, path)
         return cls.on(robot, jp, np.linspace(0.0, jp.length, n + 1), tau_max, hold)

@@ -183,7 +183,9 @@ class CartesianPath:
         if knots_per_segment is None:
             per = max(8, int(np.ceil(2000 / segments)))
         else:
-            per = count(knots_per_segment, "knots_per_segment", 1, MAX_KNOTS // segments, "the default resolves a C2 spline")
+            per = count(
+                knots_per_segment, "knots_per_segment", 1, MAX_KNOTS // segments, "the default resolves a C2 spline"
+            )
         t_knots = np.concatenate([np.linspace(u[k], u[k + 1], per + 1)[:-1] for k in range(len(pts) - 1)] + [[u[-1]]])
         path = _arc_length_path(lambda t: spline(t), lambda t: spline(t, 1), lambda t: spline(t, 2), t_knots, pts, name)
         path._check_curve(robot)
@@ -337,14 +339,13 @@ def _check_regular(robot: DeltaRobot, path: CartesianPath, n: int = 1001) -> Non
     """
     s = np.linspace(0.0, path.length, n)
     serial, parallel = _margin(robot, path.poly(s))
-    for values, kind in ((serial, "serial"), (parallel, "parallel")):
+    for pick, (values, kind) in enumerate(((serial, "serial"), (parallel, "parallel"))):
         lows = [k for k in range(n) if values[k] <= values[max(k - 1, 0)] and values[k] <= values[min(k + 1, n - 1)]]
         for k in (k for k in lows if values[k] < 4 * SINGULARITY_MARGIN):
             where, value = s[k], values[k]
             if 0 < k < n - 1:
-                pick = 0 if kind == "serial" else 1
                 best = minimize_scalar(
-                    lambda x: float(_margin(robot, path.poly(np.array([x])))[pick][0]),
+                    lambda x, pick=pick: float(_margin(robot, path.poly(np.array([x])))[pick][0]),
                     bounds=(s[k - 1], s[k + 1]),
                     method="bounded",
                     options={"xatol": 1e-12 * max(path.length, 1.0)},

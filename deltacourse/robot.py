@@ -143,7 +143,9 @@ class DeltaRobot:
             raise ValueError("lb must exceed |ra - rb|, otherwise the plate cannot hang below the base")
         ws = array(self.workspace, "workspace", (3, 2))
         if not np.all(ws[:, 0] < ws[:, 1]):
-            raise ValueError(f"workspace must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {ws.tolist()}")
+            raise ValueError(
+                f"workspace must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) with min < max, got {ws.tolist()}"
+            )
 
     # ------------------------------------------------------------------ lumped masses (App. A.1)
     @property

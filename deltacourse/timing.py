@@ -11,6 +11,8 @@ import time
 from collections.abc import Callable
 from typing import TypeVar
 
+from ._checks import count, function
+
 T = TypeVar("T")
 
 
@@ -19,8 +21,8 @@ def best_of(fn: Callable[[], T], repeat: int = 3) -> tuple[T, float]:
 
     The minimum, not the mean, is the figure least disturbed by whatever else the machine is doing.
     """
-    if repeat < 1:
-        raise ValueError("repeat must be at least 1")
+    function(fn, "fn", "fn()")
+    repeat = count(repeat, "repeat", 1, 1000)
     best, out = float("inf"), None
     for _ in range(repeat):
         t0 = time.perf_counter()

@@ -47,10 +47,19 @@ def test_the_table_lists_every_module():
     assert present == listed, f"not on the page: {sorted(present - listed)}; gone: {sorted(listed - present)}"
 
 
+#: the argument checks every module may use; the page says so once instead of in every row
+CHECKS = "_checks"
+
+
 @pytest.mark.parametrize("module", sorted(_table()))
 def test_a_module_uses_exactly_what_the_table_says(module):
-    actual = _actual()[module] - {"__init__"}
+    actual = _actual()[module] - {"__init__", CHECKS}
     assert actual == _table()[module], f"{module} imports {sorted(actual)}"
+
+
+def test_the_checks_come_first_and_use_no_other_module():
+    assert list(_table())[0] == CHECKS
+    assert _actual()[CHECKS] == set()
 
 
 def test_a_module_uses_only_modules_above_it():
@@ -82,4 +91,4 @@ def test_the_reader_of_the_table_sees_what_it_should():
     table = _table()
     assert table["dynamics"] == {"kinematics"}
     assert table["kinematics"] == set()
-    assert list(table)[0] == "kinematics"
+    assert list(table)[:2] == [CHECKS, "kinematics"]

@@ -17,6 +17,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from .._checks import count, positive
+
 __all__ = [
     "Lagrangian",
     "DiscreteMechanics",
@@ -585,10 +587,8 @@ def integrate_del(lagrangian, q0, q1, h: float, n: int, forces=None) -> np.ndarr
         raise ValueError(f"q0 and q1 must be vectors of equal length, got {np.shape(q0)} and {np.shape(q1)}")
     if not (np.all(np.isfinite(q0a)) and np.all(np.isfinite(q1a))):
         raise ValueError("q0 and q1 must be finite")
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"h must be positive and finite, got {h!r}")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n!r}")
+    h = positive(h, "h")
+    n = count(n, "n", 1, 10_000_000, "integrate in pieces")
     dof = len(q0a)
     if forces is None:
         ua = np.zeros((n, dof))

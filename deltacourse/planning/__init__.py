@@ -25,7 +25,8 @@ shortest path around a corner could never be accepted.
 
 One module per topic, each read on its own:
 
-* :mod:`~deltacourse.planning.geometry` -- input checks, the obstacles (:class:`Shape`,
+* :mod:`~deltacourse.planning.inputs` -- the checks of points, bounds and clearances;
+* :mod:`~deltacourse.planning.geometry` -- the obstacles (:class:`Shape`,
   :class:`Rectangle`, :class:`Polygon`, :class:`Circle`), :func:`path_length`,
   :func:`penetration_depth`, :func:`winding_numbers` and the collision checks;
 * :mod:`~deltacourse.planning.result` -- :class:`Query` (a checked problem), :class:`PlanResult` and
@@ -65,6 +66,7 @@ from .geometry import (
     segments_collision_free,
     winding_numbers,
 )
+from .inputs import MAX_COORDINATE
 from .result import PlanResult, Query
 from .roadmap import Roadmap, build_roadmap, prm, sample_free, smooth_path
 from .trees import rrt, rrt_star
@@ -77,6 +79,7 @@ _sample_free = sample_free
 __all__ = [
     "GRAZING_TOL",
     "WORKSPACE_XY",
+    "MAX_COORDINATE",
     "Shape",
     "Rectangle",
     "Circle",

@@ -1,6 +1,6 @@
 """Geometry of the plane of the plate: input checks, the obstacles, paths and collision checks.
 
-* validation of points, bounds, clearances and obstacle lists (``ValueError`` / ``TypeError``);
+* the checks of obstacle lists (``TypeError``; points, bounds and clearances in :mod:`.inputs`);
 * :class:`Shape`, the interface every obstacle offers (support function, ``interior_point``,
   ``contains``, ``distance``, segment tests, what it adds to a tangent graph), and the obstacles
   :class:`Rectangle`, :class:`Polygon` and :class:`Circle`;
@@ -11,14 +11,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
 import numpy as np
 
-from .._checks import array, count, instance, nonnegative, point, positive, shown, work
-from .._checks import points as _points
+from .._checks import count, instance, positive, work
+from .inputs import ArrayLike, _as_bounds, _as_clearance, _as_coordinates, _as_point, _as_points, _in_range
 
 #: Absolute tolerance (m) below which touching an obstacle is not a collision.
 GRAZING_TOL = 1e-12
@@ -26,60 +26,13 @@ GRAZING_TOL = 1e-12
 #: x-y box of the D4-500's workspace (Table 3.1), ((xmin, xmax), (ymin, ymax)) in m.
 WORKSPACE_XY = ((-0.11074, 0.11074), (-0.11074, 0.11074))
 
-#: the largest |coordinate| (m) of a point, a bound or an obstacle: a thousand kilometres
-MAX_COORDINATE = 1e6
-
 #: the most points a sampled check takes (:func:`penetration_depth`)
 MAX_SAMPLES = 10_000_000
-
-ArrayLike = np.ndarray | Sequence[float] | Sequence[Sequence[float]]
 
 
 # ----------------------------------------------------------------------------
 # input validation
 # ----------------------------------------------------------------------------
-def _in_range(a: np.ndarray, name: str) -> np.ndarray:
-    """Coordinates no farther than :data:`MAX_COORDINATE` from the origin (beyond, squares overflow)."""
-    if a.size and np.max(np.abs(a)) > MAX_COORDINATE:
-        raise ValueError(
-            f"{name} has a coordinate of {np.max(np.abs(a)):.3g} m, beyond the {MAX_COORDINATE:g} m the plane "
-            "of the plate allows: give the coordinates in metres"
-        )
-    return a
-
-
-def _as_point(p: ArrayLike, name: str) -> np.ndarray:
-    return _in_range(point(p, name, 2), name)
-
-
-def _as_points(points: ArrayLike, name: str = "points") -> np.ndarray:
-    return _in_range(_points(points, name, 2), name)
-
-
-def _as_coordinates(points: ArrayLike, name: str = "points") -> np.ndarray:
-    """Points of any batch shape ``(..., 2)``, finite (what ``contains`` and ``signed_distance`` take)."""
-    try:
-        a = np.asarray(points, dtype=float)
-    except (TypeError, ValueError):
-        a = None
-    if a is None or a.ndim == 0 or a.shape[-1] != 2 or np.iscomplexobj(points) or isinstance(points, str):
-        raise ValueError(f"{name} must be 2-D points (x, y), shape (2,) or (..., 2), got {shown(points)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains non-finite values: {shown(points)}")
-    return a
-
-
-def _as_bounds(bounds) -> np.ndarray:
-    b = array(bounds, "bounds", (2, 2))
-    if not np.all(b[:, 0] < b[:, 1]):
-        raise ValueError(f"bounds need xmin < xmax and ymin < ymax, got {b.tolist()}")
-    return _in_range(b, "bounds")
-
-
-def _as_clearance(clearance: float) -> float:
-    return nonnegative(clearance, "clearance")
-
-
 def _as_obstacles(obstacles) -> tuple:
     if obstacles is None:
         return ()
@@ -380,14 +333,16 @@ class Polygon(_ConvexShape):
         e = np.roll(v, -1, axis=0) - v
         if np.any(np.linalg.norm(e, axis=1) == 0):
             k = int(np.argmin(np.linalg.norm(e, axis=1)))
-            raise ValueError(f"Polygon has repeated consecutive vertices: {k} and {(k + 1) % len(v)} at {v[k].tolist()}")
+            raise ValueError(
+                f"Polygon has repeated consecutive vertices: {k} and {(k + 1) % len(v)} at {v[k].tolist()}"
+            )
         nxt = np.roll(e, -1, axis=0)
         cross = e[:, 0] * nxt[:, 1] - e[:, 1] * nxt[:, 0]  # turn at each vertex
         if np.all(cross < 0):
             v, cross = np.roll(v[::-1], 1, axis=0), -cross  # same first vertex, counter-clockwise
         if not np.all(cross > 0):
             raise ValueError("Polygon must be strictly convex (no collinear or reflex vertices)")
-        # every turn is to the left; the turns add up to 2 pi only if the boundary goes round once (a pentagram's to 4 pi)
+        # every turn is to the left; they add up to 2 pi if the boundary goes round once (a pentagram's: 4 pi)
         winding = np.sum(np.arctan2(np.abs(cross), _dot(e, nxt))) / (2 * np.pi)
         if round(winding) != 1:
             raise ValueError(
@@ -493,8 +448,12 @@ def penetration_depth(points: ArrayLike, obstacle: Obstacle, per_segment: int = 
     p = _as_points(points)
     instance(obstacle, "obstacle", Shape, "a Rectangle, Circle or Polygon")
     per_segment = count(per_segment, "per_segment", 1, MAX_SAMPLES, "the segments' samples are that close already")
-    work((len(p) - 1) * (per_segment + 1.0), "the number of samples, segments x (per_segment + 1),", MAX_SAMPLES,
-         "take fewer samples per segment")
+    work(
+        (len(p) - 1) * (per_segment + 1.0),
+        "the number of samples, segments x (per_segment + 1),",
+        MAX_SAMPLES,
+        "take fewer samples per segment",
+    )
     if len(p) == 1:
         return float(max(0.0, -float(obstacle.signed_distance(p[0]))))
     w = np.linspace(0.0, 1.0, per_segment + 1)[:, None]
@@ -532,7 +491,9 @@ def winding_numbers(path: ArrayLike, reference: ArrayLike, obstacles: Iterable[O
     """
     p, r = _as_points(path, "path"), _as_points(reference, "reference")
     scale = max(1.0, float(np.max(np.abs(np.vstack([p, r])))))
-    if not (np.allclose(p[0], r[0], rtol=0, atol=1e-9 * scale) and np.allclose(p[-1], r[-1], rtol=0, atol=1e-9 * scale)):
+    if not (
+        np.allclose(p[0], r[0], rtol=0, atol=1e-9 * scale) and np.allclose(p[-1], r[-1], rtol=0, atol=1e-9 * scale)
+    ):
         raise ValueError(
             f"path and reference must have the same end points, got {p[0].tolist()} -> {p[-1].tolist()} and "
             f"{r[0].tolist()} -> {r[-1].tolist()}"
@@ -541,7 +502,9 @@ def winding_numbers(path: ArrayLike, reference: ArrayLike, obstacles: Iterable[O
     out = []
     for i, o in enumerate(_as_obstacles(obstacles)):
         if np.min(_point_segment_distance(o.interior_point, loop[:-1], loop[1:])) <= 1e-12 * scale:
-            raise ValueError(f"path or reference passes through the inner point {o.interior_point.tolist()} of obstacle {i}")
+            raise ValueError(
+                f"path or reference passes through the inner point {o.interior_point.tolist()} of obstacle {i}"
+            )
         d = loop - o.interior_point
         turn = np.angle(np.exp(1j * np.diff(np.arctan2(d[:, 1], d[:, 0])))).sum()
         out.append(int(np.round(turn / (2 * np.pi))))

@@ -147,7 +147,9 @@ def _failure(method: str, message: str, clearance: float, **extra) -> PlanResult
 def _trivial(method: str, q: Query) -> PlanResult:
     """The result of every planner when start and goal coincide: the path from the point to itself, length 0."""
     pts = np.array([q.start, q.start])
-    return PlanResult(pts, 0.0, method, True, "start and goal coincide: the path is that point", 0.0, clearance=q.clearance)
+    return PlanResult(
+        pts, 0.0, method, True, "start and goal coincide: the path is that point", 0.0, clearance=q.clearance
+    )
 
 
 #: how deep (m) a sample of a planned path may lie inside an inflated obstacle, or beyond the bounds, before the dense
@@ -164,8 +166,10 @@ def _verified(result: PlanResult, q: Query) -> PlanResult:
     if not result.converged:
         return result
     p = np.asarray(result.points, dtype=float)
-    fault = "" if len(p) < 2 or _segments_free(p[:-1], p[1:], q.obstacles, q.clearance, q.bounds).all() else (
-        "a segment of it fails the exact collision test"
+    fault = (
+        ""
+        if len(p) < 2 or _segments_free(p[:-1], p[1:], q.obstacles, q.clearance, q.bounds).all()
+        else ("a segment of it fails the exact collision test")
     )
     fault = fault or _dense_fault(p, q)
     if not fault:

@@ -5,13 +5,14 @@ from __future__ import annotations
 import csv
 import io
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Row", "Reproduction", "TABLE_TITLES", "Value"]
+__all__ = ["Row", "Reproduction", "TABLE_TITLES", "Value", "writable_folder"]
 
 Value = float | str | None
 
@@ -137,12 +138,36 @@ class Reproduction:
         list of Path
             The two files, Markdown first.
         """
-        folder = Path(folder)
+        folder = writable_folder(folder)
         folder.mkdir(parents=True, exist_ok=True)
         md, cs = folder / "reproduction.md", folder / "reproduction.csv"
         md.write_text("# Reproduction of the thesis' tables\n\n" + self.markdown(), encoding="utf-8")
         cs.write_text(self.csv(), encoding="utf-8")
         return [md, cs]
+
+
+def writable_folder(folder: str | os.PathLike) -> Path:
+    """``folder`` as a Path, if files can be written into it: an existing folder, or one that can be made
+    (its nearest existing parent is a folder one may write into); else ValueError saying why.
+
+    >>> writable_folder("")
+    Traceback (most recent call last):
+    ...
+    ValueError: the output folder must be a name, got ''
+    """
+    if not isinstance(folder, (str, os.PathLike)) or not str(folder).strip():
+        raise ValueError(f"the output folder must be a name, got {folder!r}")
+    path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"the output folder {str(path)!r} is a file, not a folder")
+    parent = path
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"the output folder {str(path)!r} cannot be made: {str(parent)!r} is a file, not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"the output folder {str(path)!r} cannot be written: {str(parent)!r} is not writable")
+    return path
 
 
 def _is_number(v) -> bool:

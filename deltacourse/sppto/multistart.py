@@ -105,7 +105,9 @@ def _guess_options(guesses: Iterable) -> list[dict]:
                 t, h = g
                 label = f"({number(t, f'tau0 of guess {i}'):g} N m, {positive(h, f'h0 of guess {i}'):g} s)"
             except (TypeError, ValueError) as err:
-                raise ValueError(f"guess {i} must be a pair (tau0, h0) of numbers or a mapping, got {g!r} ({err})") from None
+                raise ValueError(
+                    f"guess {i} must be a pair (tau0, h0) of numbers or a mapping, got {g!r} ({err})"
+                ) from None
             d = {"tau0": t, "h0": h, "label": label}
         unknown = set(d) - {"tau0", "h0", "path0", "side", "warm_start", "label"}
         if unknown:

@@ -189,7 +189,12 @@ def two_step(
     setting = dict(planner=planner, obstacles=obs, clearance=c, weight_length=weight_length, weight_time=weight_time)
     if xy is None:
         return TwoStepSolution.no_path(plan, r, time.perf_counter() - t0, **setting)
-    work(path_length(xy) / spacing, "the number of waypoints, the path's length / spacing,", 100_000, "take a larger spacing")
+    work(
+        path_length(xy) / spacing,
+        "the number of waypoints, the path's length / spacing,",
+        100_000,
+        "take a larger spacing",
+    )
     pts = _at_height(_densify(xy, spacing), s0[2], g0[2])
     path = CartesianPath.from_waypoints(pts, robot, name=f"two-step ({planner})")
     traj = phase_plane(robot, path, n=n)

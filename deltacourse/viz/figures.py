@@ -16,9 +16,10 @@ import numpy as np
 from matplotlib import patches, ticker
 from matplotlib.collections import LineCollection
 
+from .._checks import array, count, nonnegative, positive, reals
 from ..robot import DeltaRobot
 from .links import _T
-from .obstacles import _obstacle_kind, _xy
+from .obstacles import _obstacle_kind, _path_points, _radius, _xy
 
 
 def _axes(ax):
@@ -195,7 +196,7 @@ def plot_obstacles(ax, obstacles: Iterable[Any], color: str = "tab:red", alpha: 
             patch = patches.Rectangle(tuple(lo), hi[0] - lo[0], hi[1] - lo[1], color=color, alpha=alpha, **kw)
         else:
             c = _xy(obs, "center")[:2]
-            patch = patches.Circle(tuple(c), float(obs.radius), color=color, alpha=alpha, **kw)
+            patch = patches.Circle(tuple(c), _radius(obs), color=color, alpha=alpha, **kw)
         ax.add_patch(patch)
     ax.set_aspect("equal")
     ax.autoscale_view()
@@ -249,17 +250,19 @@ def plot_scene(
     """
     ax = _axes(ax)
     if bounds is not None:
-        (x0, x1), (y0, y1) = bounds
+        (x0, x1), (y0, y1) = array(bounds, "bounds", (2, 2))
         ax.add_patch(patches.Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--", color="0.5", lw=1))
     plot_obstacles(ax, obstacles)
     if start is not None:
-        ax.plot(*np.asarray(start, float)[:2], "ko", mfc="white", ms=8, mew=2, zorder=5)
+        start = _path_points([reals(start, "start").ravel()], "start")[0]
+        ax.plot(*start[:2], "ko", mfc="white", ms=8, mew=2, zorder=5)
         if labels:
-            ax.annotate("start", np.asarray(start, float)[:2], xytext=(6, -12), textcoords="offset points")
+            ax.annotate("start", start[:2], xytext=(6, -12), textcoords="offset points")
     if goal is not None:
-        ax.plot(*np.asarray(goal, float)[:2], "k*", ms=13, zorder=5)
+        goal = _path_points([reals(goal, "goal").ravel()], "goal")[0]
+        ax.plot(*goal[:2], "k*", ms=13, zorder=5)
         if labels:
-            ax.annotate("goal", np.asarray(goal, float)[:2], xytext=(-30, 8), textcoords="offset points")
+            ax.annotate("goal", goal[:2], xytext=(-30, 8), textcoords="offset points")
     (xl, yl) = ((-lim, lim), (-lim, lim)) if np.isscalar(lim) else lim
     ax.set(xlim=xl, ylim=yl, xlabel="x [m]", ylabel="y [m]", title=title)
     ax.set_aspect("equal")
@@ -276,8 +279,11 @@ def plot_links(ax, a, b, **kw):
     >>> len(ax.collections[0].get_segments())
     2
     """
+    a, b = _path_points(a, "a"), _path_points(b, "b")
+    if len(a) != len(b):
+        raise ValueError(f"a and b must hold as many points, got {len(a)} and {len(b)}")
     ax = _axes(ax)
-    segs = np.stack([np.asarray(a, float)[:, :2], np.asarray(b, float)[:, :2]], axis=1)
+    segs = np.stack([a[:, :2], b[:, :2]], axis=1)
     ax.add_collection(LineCollection(segs, **kw))
     return ax
 
@@ -291,6 +297,11 @@ def plot_clearance(ax, obstacles: Iterable[Any], clearance: float, lim: float = 
     >>> [float(v) for v in cs.levels]
     [0.01]
     """
+    obstacles = list(obstacles)
+    if not obstacles:
+        raise ValueError("plot_clearance needs at least one obstacle")
+    clearance, lim = nonnegative(clearance, "clearance"), positive(lim, "lim")
+    n = count(n, "n", 2, 2001, "a finer grid than the screen's pixels shows nothing more")
     ax = _axes(ax)
     u = np.linspace(-lim, lim, n)
     X, Y = np.meshgrid(u, u)
@@ -337,13 +348,16 @@ def zoom_inset(ax, obstacles: Iterable[Any], margin: float = 0.02, loc=(0.56, 0.
     [2.0, 3.0]
     """
     obstacles = list(obstacles)
+    margin = nonnegative(margin, "margin")
+    if window is None and not obstacles:
+        raise ValueError("zoom_inset needs obstacles to zoom on, or a window")
     lo, hi = [], []
     for obs in obstacles if window is None else ():
         if _obstacle_kind(obs) == "box":
             lo.append(_xy(obs, "lower")[:2])
             hi.append(_xy(obs, "upper")[:2])
         else:
-            c, r = _xy(obs, "center")[:2], float(obs.radius)
+            c, r = _xy(obs, "center")[:2], _radius(obs)
             lo.append(c - r)
             hi.append(c + r)
     if window is None:
@@ -382,10 +396,8 @@ def plot_path_2d(ax, points, endpoints: bool = True, **kw):
     >>> ax.lines[0].get_label()
     'PRM'
     """
+    pts = _path_points(points)
     ax = _axes(ax)
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
-        raise ValueError(f"points must have shape (k, 2) or (k, 3), got {pts.shape}")
     kw.setdefault("lw", 2)
     (line,) = ax.plot(pts[:, 0], pts[:, 1], **kw)
     if endpoints and len(pts):
@@ -440,8 +452,10 @@ def plot_joint_trajectory(
     >>> [len(ax.lines) for ax in out]
     [3, 5]
     """
-    tt = np.asarray(t, dtype=float).ravel()
-    th = np.asarray(theta, dtype=float)
+    tt = reals(t, "t").ravel()
+    th = reals(theta, "theta")
+    if not tt.size:
+        raise ValueError("t is empty: there is nothing to draw")
     if th.shape != (tt.size, 3):
         raise ValueError(f"theta must have shape ({tt.size}, 3), got {th.shape}")
     rows = 2 if tau is not None else 1
@@ -465,14 +479,14 @@ def plot_joint_trajectory(
     ax.set_ylabel(f"angle [{unit}]")
     ax.legend(loc="best", fontsize="small", ncol=3)
     if tau is not None:
-        tq = np.asarray(tau, dtype=float)
+        tq = reals(tau, "tau")
         if tq.shape != (tt.size, 3):
             raise ValueError(f"tau must have shape ({tt.size}, 3), got {tq.shape}")
         ax2 = axes_list[1]
         for i in range(3):
             ax2.plot(tt, tq[:, i], color=_LEG_COLORS[i], label=rf"$\tau_{i + 1}$")
         if tau_max is not None:
-            lims = np.unique(np.atleast_1d(np.asarray(tau_max, dtype=float)))
+            lims = np.unique(np.atleast_1d(reals(tau_max, "tau_max")))
             for lim in lims:
                 ax2.axhline(lim, color="0.3", ls="--", lw=1)
                 ax2.axhline(-lim, color="0.3", ls="--", lw=1)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import point
 from ..robot import PHI, DeltaRobot
 
 _E = np.stack([np.cos(PHI), np.sin(PHI), np.zeros(3)], axis=1)  # e_i, radial
@@ -80,9 +81,7 @@ def link_transforms(robot: DeltaRobot, theta, half_width: float = 0.025) -> dict
     >>> np.allclose(arm[:3, 3] + arm[:3, 1] * robot.la / 2, robot.elbows([0, 0, 0])[0])
     True
     """
-    th = np.asarray(theta, dtype=float)
-    if th.shape != (3,):
-        raise ValueError(f"theta must have shape (3,), got {th.shape}")
+    th = point(theta, "theta", 3)
     p = robot.fk(th)
     f = robot.motor_points()
     j = robot.elbows(th)

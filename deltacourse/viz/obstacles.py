@@ -10,13 +10,30 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import positive, reals
+
 
 def _xy(obj: Any, name: str) -> np.ndarray:
-    """The point ``obj.<name>`` as a flat float array of 2 or 3 coordinates."""
-    a = np.asarray(getattr(obj, name), dtype=float).ravel()
+    """The point ``obj.<name>`` as a flat float array of 2 or 3 finite coordinates."""
+    a = reals(getattr(obj, name), f"{name} of {obj!r}").ravel()
     if a.size not in (2, 3):
         raise ValueError(f"{name} of {obj!r} must have 2 or 3 coordinates")
     return a
+
+
+def _path_points(points, name: str = "points") -> np.ndarray:
+    """A path to draw: at least one point of 2 or 3 finite coordinates, shape ``(k, 2)`` or ``(k, 3)``."""
+    pts = reals(points, name)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        raise ValueError(f"{name} must have shape (k, 2) or (k, 3), got {pts.shape}")
+    if not len(pts):
+        raise ValueError(f"{name} is empty: there is nothing to draw")
+    return pts
+
+
+def _radius(obj: Any) -> float:
+    """A circle's radius, a positive finite number."""
+    return positive(obj.radius, f"radius of {obj!r}")
 
 
 def _obstacle_kind(obj: Any) -> str:

@@ -26,10 +26,14 @@ import meshcat.animation as mca
 import meshcat.geometry as g
 import numpy as np
 
+from .._checks import nonnegative, number, positive, reals, work
 from ..robot import DeltaRobot
 from .links import _E, _ROT_X90, _T, _frame_y_to, _homogeneous, link_transforms
-from .obstacles import _obstacle_kind, _xy
+from .obstacles import _obstacle_kind, _path_points, _radius, _xy
 from .recording import Scene
+
+#: the most frames of an animation (some minutes of playback at 30 frames per second)
+MAX_FRAMES = 20_000
 
 #: colours of the scene (hex RGB)
 COLORS = {
@@ -244,18 +248,16 @@ def draw_obstacles(
             node.set_transform(_homogeneous(np.eye(3), centre))
         else:
             c = _xy(obs, "center")
-            node.set_object(g.Cylinder(height, float(obs.radius)), material)
+            node.set_object(g.Cylinder(height, _radius(obs)), material)
             node.set_transform(_homogeneous(_ROT_X90, [c[0], c[1], z]))
 
 
 def _points3(points, z: float | None) -> np.ndarray:
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
-        raise ValueError(f"points must have shape (k, 2) or (k, 3), got {pts.shape}")
+    pts = _path_points(points)
     if pts.shape[1] == 2:
         if z is None:
             raise ValueError("2-D points need the plane height z")
-        pts = np.column_stack([pts, np.full(len(pts), float(z))])
+        pts = np.column_stack([pts, np.full(len(pts), number(z, "z"))])
     return pts
 
 
@@ -471,15 +473,20 @@ def animate(
     >>> sc.n_frames, round(sc.duration, 12)
     (7, 0.2)
     """
-    tt = np.asarray(t, dtype=float).ravel()
-    th = np.asarray(theta, dtype=float)
+    tt = reals(t, "t").ravel()
+    th = reals(theta, "theta")
     if th.ndim != 2 or th.shape[1] != 3 or th.shape[0] != tt.size:
         raise ValueError(f"theta must have shape ({tt.size}, 3), got {th.shape}")
     if tt.size < 2 or np.any(np.diff(tt) <= 0):
         raise ValueError("t must hold at least two strictly increasing times")
-    if not (fps > 0 and slowdown > 0 and hold >= 0):
-        raise ValueError("fps and slowdown must be positive, hold non-negative")
+    fps, slowdown, hold = positive(fps, "fps"), positive(slowdown, "slowdown"), nonnegative(hold, "hold")
     play = (tt[-1] - tt[0]) * slowdown  # s of playback
+    work(
+        (play + hold) * fps,
+        "the number of frames, (duration x slowdown + hold) x fps,",
+        MAX_FRAMES,
+        "take fewer frames per second or a shorter slow motion",
+    )
     n_move = max(2, int(round(play * fps)) + 1)
     n_hold = int(round(hold * fps))
     tau = np.minimum(tt[0] + np.arange(n_move) / fps / slowdown, tt[-1])
