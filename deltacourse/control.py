@@ -544,9 +544,9 @@ def track(
     dt : float, optional
         Largest step in s (default 5e-4 s); at most :data:`MAX_STEPS` steps in all. The steps also end
         on the plan's nodes, so a plan of ``n`` intervals takes at least ``n`` steps. Between the nodes
-        everything is smooth unless a motor saturates, and RK4's error falls like ``dt⁴``: with the exact model the error stays at
-        about 1e-9 rad; with a model error, a quarter of the default step changes the largest error
-        by less than 1e-4 of itself (see the tests).
+        everything is smooth unless a motor saturates, and RK4's error falls like ``dt⁴``: with the
+        exact model the error stays at about 1e-9 rad; with a model error, a quarter of the default
+        step changes the largest error by less than 1e-4 of itself (see the tests).
     tau_max : float or array_like (3,), optional
         The motors' limit (default: the plant's ``tau_max``).
     theta0, dtheta0 : array_like (3,), optional
