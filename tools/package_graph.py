@@ -8,9 +8,9 @@ against this graph, and ``tools/stale.py`` uses it to find the notebooks a chang
 
 >>> graph = package_imports()
 >>> sorted(graph["dynamics"])
-['kinematics']
+['_checks', 'kinematics']
 >>> sorted(closure({"robot"}, graph))
-['dynamics', 'kinematics', 'robot']
+['_checks', 'dynamics', 'kinematics', 'robot']
 """
 
 from __future__ import annotations

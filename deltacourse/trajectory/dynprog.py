@@ -24,8 +24,9 @@ MAX_TRANSITIONS = 100_000_000
 
 
 def grid_size(n_s, n_v, limit: float) -> tuple[int, int]:
-    """The checked sizes of a dynamic program: ``1 <= n_s <= MAX_NODES``, ``n_v >= 2``, ``n_s n_v² <= limit``."""
-    n_s = check_count(n_s, "n_s", 1, MAX_NODES, _FEWER_NODES)
+    """The checked sizes of a dynamic program: ``2 <= n_s <= MAX_NODES`` (on one interval a motion from rest to rest
+    never moves), ``n_v >= 2``, ``n_s n_v² <= limit``."""
+    n_s = check_count(n_s, "n_s", 2, MAX_NODES, _FEWER_NODES)
     n_v = check_count(n_v, "n_v", 2)
     work(
         n_s * float(n_v) ** 2,
