@@ -51,6 +51,7 @@ __all__ = [
     "points",
     "limits",
     "option",
+    "flag",
     "instance",
     "function",
     "mapping",
@@ -250,8 +251,9 @@ def array(value: Any, name: str, shape: Sequence[int | None], min_rows: int = 0,
     return a
 
 
-def point(value: Any, name: str, dim: int) -> np.ndarray:
-    """One point of ``dim`` finite coordinates, a ``(dim,)`` float array.
+def point(value: Any, name: str, dim: int, words: str = "") -> np.ndarray:
+    """One point of ``dim`` finite coordinates, a ``(dim,)`` float array (``words`` say what they are if
+    they are not coordinates, e.g. ``"three joint angles"``).
 
     >>> point((0.1, 0.2, 0.3, 0.4), "start", 3)
     Traceback (most recent call last):
@@ -262,7 +264,7 @@ def point(value: Any, name: str, dim: int) -> np.ndarray:
     if a is None or a.shape != (dim,):
         coords = ", ".join("xyz"[:dim]) if dim <= 3 else f"{dim} numbers"
         got = f"shape {a.shape}" if a is not None else shown(value)
-        raise ValueError(f"{name} must be a {dim}-D point ({coords}), got {got}")
+        raise ValueError(f"{name} must be {words or f'a {dim}-D point ({coords})'}, got {got}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} contains non-finite values: {shown(value)}")
     return a
@@ -318,6 +320,19 @@ def _same(value: Any, o: Any) -> bool:
         return bool(value == o)
     except (TypeError, ValueError):  # an array compared with a string
         return False
+
+
+def flag(value: Any, name: str) -> bool:
+    """True or False (also NumPy's booleans), nothing else: ``"no"`` would count as true.
+
+    >>> flag("no", "quick")
+    Traceback (most recent call last):
+    ...
+    ValueError: quick must be True or False, got 'no'
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {shown(value)}")
+    return bool(value)
 
 
 def instance(value: Any, name: str, types: type | tuple[type, ...], what: str) -> Any:

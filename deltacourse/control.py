@@ -53,7 +53,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ._checks import instance, limits, number, option, point, positive, work
+from ._checks import array, instance, limits, number, option, point, positive, work
 from .dynamics import _euler_lagrange_function, inverse_dynamics
 from .path_dynamics import as_joint_path, torque_limits
 from .robot import DeltaRobot, UnreachableError
@@ -77,6 +77,8 @@ __all__ = [
 
 #: the control laws of :func:`track`
 LAWS = ("computed-torque", "pd-gravity")
+#: what the values of a joint-space argument are, for its messages
+_ANGLES = "three numbers, one per joint"
 #: the most integration steps of :func:`track` (about 0.1 ms each)
 MAX_STEPS = 100_000
 
@@ -190,7 +192,7 @@ def still_reference(theta, duration: float) -> Reference:
     >>> th.tolist(), float(abs(dth).max() + abs(ddth).max())
     ([[0.1, 0.2, 0.3], [0.1, 0.2, 0.3]], 0.0)
     """
-    th = point(theta, "theta", 3)
+    th = point(theta, "theta", 3, _ANGLES)
     duration = positive(duration, "duration")
 
     def evaluate(t, side="right"):
@@ -226,9 +228,21 @@ def with_mass_error(robot: DeltaRobot, error: float) -> DeltaRobot:
 
 
 # ====================================================================== the laws
-def _values(a):
-    """``a`` as an array of floats; a CasADi symbol as it is (:func:`_closed_loop` builds the laws on symbols)."""
-    return a if isinstance(a, ca.SX) else np.asarray(a, dtype=float)
+def _law_inputs(theta, dtheta, ref, kp, kd) -> tuple:
+    """The arguments of a control law: CasADi symbols as they are (:func:`_closed_loop`), numbers checked --
+    three joint angles and velocities, a reference of three such rows, 3 x 3 gains."""
+    if isinstance(theta, ca.SX):
+        return theta, dtheta, tuple(ref), kp, kd
+    if isinstance(ref, (str, bytes)) or len(ref) != 3:
+        raise ValueError(f"ref must be (theta_ref, dtheta_ref, ddtheta_ref), got {ref!r}")
+    names = ("theta_ref", "dtheta_ref", "ddtheta_ref")
+    return (
+        point(theta, "theta", 3, _ANGLES),
+        point(dtheta, "dtheta", 3, _ANGLES),
+        tuple(point(a, name, 3, _ANGLES) for a, name in zip(ref, names)),
+        array(kp, "kp", (3, 3)),
+        array(kd, "kd", (3, 3)),
+    )
 
 
 def _model_torque(model: DeltaRobot, theta, dtheta, ddtheta):
@@ -280,7 +294,7 @@ def commanded_acceleration(theta, dtheta, ref, kp, kd) -> np.ndarray:
     ...                        np.eye(3), np.eye(3)).tolist()
     [-1.0, -1.0, -1.0]
     """
-    th_r, dth_r, ddth_r = (_values(a) for a in ref)
+    theta, dtheta, (th_r, dth_r, ddth_r), kp, kd = _law_inputs(theta, dtheta, ref, kp, kd)
     return ddth_r - kd @ (dtheta - dth_r) - kp @ (theta - th_r)
 
 
@@ -330,7 +344,7 @@ def pd_gravity(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
     >>> bool(np.allclose(tau, robot.inverse_dynamics(th, zero, zero)))
     True
     """
-    theta, dtheta, (th_r, dth_r, _) = _values(theta), _values(dtheta), (_values(a) for a in ref)
+    theta, dtheta, (th_r, dth_r, _), kp, kd = _law_inputs(theta, dtheta, ref, kp, kd)
     gravity = _model_torque(model, theta, 0 * theta, 0 * theta)  # Ĝ(theta): the torque that holds it at rest
     return -kp @ (theta - th_r) - kd @ (dtheta - dth_r) + gravity
 
@@ -604,8 +618,8 @@ def track(
     r = np.hstack(reference.evaluate(np.concatenate([t, t[:-1] + 0.5 * h])))
     r_end = np.hstack(reference.evaluate(t[1:], side="left"))
 
-    th = r[0, :3].copy() if theta0 is None else point(theta0, "theta0", 3)
-    dth = r[0, 3:6].copy() if dtheta0 is None else point(dtheta0, "dtheta0", 3)
+    th = r[0, :3].copy() if theta0 is None else point(theta0, "theta0", 3, _ANGLES)
+    dth = r[0, 3:6].copy() if dtheta0 is None else point(dtheta0, "dtheta0", 3, _ANGLES)
 
     stage = _Evaluator(_closed_loop(robot, model, law), np.concatenate([kp_m.ravel("F"), kd_m.ravel("F"), tmax]))
 

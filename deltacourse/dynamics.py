@@ -39,7 +39,7 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._checks import count, positive
+from ._checks import count, instance, positive
 from .kinematics import _as_batch, fk_symbolic
 
 if TYPE_CHECKING:
@@ -218,6 +218,8 @@ def lagrangian_symbolic(robot: DeltaRobot, q, qdot):
     by automatic differentiation, so no Jacobian formula enters: it is an independent route to the
     equations of motion.
     """
+    for name, x in (("q", q), ("qdot", qdot)):
+        instance(x, name, (ca.SX, ca.MX), "a CasADi symbol of the 3 joint angles (SX or MX; numbers: energies)")
     p = fk_symbolic(robot, q)
     pdot = ca.jtimes(p, q, qdot)
     t = 0.5 * robot.m_nt * ca.dot(pdot, pdot) + 0.5 * robot.ib * ca.dot(qdot, qdot)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ._checks import points
+from ._checks import option, points, reals
 
 if TYPE_CHECKING:
     from .robot import DeltaRobot
@@ -136,6 +136,11 @@ def ik_coefficients(robot: DeltaRobot, p, i: int):
     >>> bool(np.isclose(a, k))   # theta = 0 solves a cos(theta) + b sin(theta) = K
     True
     """
+    option(i, "i (the leg: 0, 1 or 2)", (0, 1, 2))
+    if not isinstance(p, _SYMBOLIC):
+        p = reals(p, "p")
+        if p.ndim == 0 or len(p) != 3:
+            raise ValueError(f"p must hold the three coordinates x, y, z (shape (3,) or (3, n)), got shape {p.shape}")
     c, s = float(np.cos(PHI[i])), float(np.sin(PHI[i]))
     x = p[0] * c + p[1] * s
     y = -p[0] * s + p[1] * c
@@ -163,6 +168,7 @@ def ik_roots(a, b, k):
         alpha, beta = ca.atan2(b, a), ca.acos(k / ca.sqrt(a**2 + b**2))
         sign = 1 - 2 * (b > 0)
     else:
+        a, b, k = reals(a, "a"), reals(b, "b"), reals(k, "k")
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = k / np.hypot(a, b)
         alpha = np.arctan2(b, a)

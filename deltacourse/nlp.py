@@ -43,6 +43,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ._checks import mapping
+
 __all__ = ["Block", "Variables", "options_key", "ipopt_solver", "call_solver"]
 
 
@@ -167,8 +169,9 @@ def options_key(options: Mapping | None) -> tuple | None:
     >>> options_key(None), options_key({"x": [1]})
     ((), None)
     """
+    options = mapping(options, "options")
     try:
-        key = tuple(sorted(dict(options or {}).items()))
+        key = tuple(sorted(options.items()))
         hash(key)
     except TypeError:
         return None

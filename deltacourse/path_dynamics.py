@@ -37,7 +37,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ._checks import array, count, instance, limits, work
+from ._checks import array, count, instance, limits, reals, work
 from .dynamics import coriolis_matrix, gravity_vector, mass_matrix
 from .paths import CartesianPath, JointPath
 from .robot import DeltaRobot
@@ -136,15 +136,23 @@ def path_coefficients(robot: DeltaRobot, q, dq, ddq) -> tuple[np.ndarray, np.nda
     return m, c, gravity_vector(robot, q)
 
 
+def _coefficients(m, c, g) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``mu, nu, gamma`` as three finite float arrays of one shape ``(n, 3)`` (a single ``(3,)`` row as ``n = 1``)."""
+    m, c, g = (np.atleast_2d(reals(a, name)) for a, name in ((m, "mu"), (c, "nu"), (g, "gamma")))
+    if not (m.shape == c.shape == g.shape and m.ndim == 2 and m.shape[1] == 3):
+        raise ValueError(f"mu, nu and gamma must have one shape (n, 3), got {m.shape}, {c.shape} and {g.shape}")
+    return m, c, g
+
+
 def torques(m, c, g, sdot, sddot) -> np.ndarray:
     """The torques along the path, ``tau = mu sddot + nu sdot² + gamma`` (5.6), shape (n, 3).
 
     >>> torques([[1.0, 0, 0]], [[0, 2.0, 0]], [[0, 0, 3.0]], [2.0], [5.0]).tolist()
     [[5.0, 8.0, 3.0]]
     """
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
-    x = np.broadcast_to(np.asarray(sdot, dtype=float) ** 2, m.shape[:1])[:, None]
-    sdd = np.broadcast_to(np.asarray(sddot, dtype=float), m.shape[:1])[:, None]
+    m, c, g = _coefficients(m, c, g)
+    x = _per_node(sdot, "sdot", len(m)) ** 2
+    sdd = _per_node(sddot, "sddot", len(m))
     return m * sdd + c * x + g
 
 
@@ -177,10 +185,13 @@ def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np
     >>> alpha.tolist(), beta.tolist()
     ([-2.0], [2.0])
     """
-    m = np.atleast_2d(np.asarray(m, dtype=float))
-    c = np.atleast_2d(np.asarray(c, dtype=float))
-    g = np.atleast_2d(np.asarray(g, dtype=float))
-    x = np.broadcast_to(np.asarray(sdot, dtype=float) ** 2, m.shape[:1])[:, None]
+    m, c, g = _coefficients(m, c, g)
+    return _acceleration_bounds(m, c, g, _per_node(sdot, "sdot", len(m)), tau_min, tau_max)
+
+
+def _acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`acceleration_bounds` of checked ``(n, 3)`` coefficients and an ``(n, 1)`` column ``sdot`` (or a number)."""
+    x = sdot**2
     lo = np.asarray(tau_min, dtype=float) - c * x - g
     hi = np.asarray(tau_max, dtype=float) - c * x - g
     zero = np.abs(m) <= ZERO_INERTIA
@@ -202,7 +213,7 @@ def bound_lines(m, c, g, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray, np.n
     >>> [a.tolist() for a in bound_lines([[2.0, 0, 0]], [[4.0, 0, 0]], [[0.0, 0, 0]], -4.0, 4.0)]
     [[[2.0, inf, inf]], [[-2.0, -inf, -inf]], [[-2.0, 0.0, 0.0]]]
     """
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
+    m, c, g = _coefficients(m, c, g)
     zero = np.abs(m) <= ZERO_INERTIA
     safe = np.where(zero, 1.0, m)
     b = np.where(zero, 0.0, -c / safe)
@@ -215,7 +226,7 @@ def bound_lines(m, c, g, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray, np.n
 
 def zero_inertia_cap(m, c, g, tau_min, tau_max) -> np.ndarray:
     """The cap on ``x = sdot²`` of the zero-inertia joints, where ``nu_i x + gamma_i`` reaches a limit, (n,)."""
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
+    m, c, g = _coefficients(m, c, g)
     zero = np.abs(m) <= ZERO_INERTIA
     with np.errstate(divide="ignore", invalid="ignore"):
         cap = np.where(c > 0, (tau_max - g) / c, (tau_min - g) / c)
@@ -234,7 +245,7 @@ def vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
     >>> vlc_squared([[1.0, -1.0, 0.0]], [[-1.0, -1.0, 0.0]], [[0.0, 0.0, 0.0]], -2.0, 2.0).tolist()
     [2.0]
     """
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
+    m, c, g = _coefficients(m, c, g)
     tau_min = np.broadcast_to(np.asarray(tau_min, dtype=float), (3,))
     tau_max = np.broadcast_to(np.asarray(tau_max, dtype=float), (3,))
     a_up, a_low, b = bound_lines(m, c, g, tau_min, tau_max)
@@ -257,14 +268,30 @@ def vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
     return np.maximum(np.min(caps, axis=0), 0.0)
 
 
+def _per_node(v, name: str, n: int) -> np.ndarray:
+    """A value per node (or one for all) as an ``(n, 1)`` column."""
+    a = reals(v, name)
+    if a.size not in (1, n):
+        raise ValueError(f"{name} must be one number or one per node ({n}), got shape {a.shape}")
+    return np.broadcast_to(a.ravel(), (n,))[:, None]
+
+
+def _nodes(s, sdot) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes ``s`` and pseudo-velocities ``sdot`` there: two finite 1-D arrays of one length, at least two."""
+    s, sdot = array(s, "s", (None,), 2, "nodes"), array(sdot, "sdot", (None,))
+    if s.shape != sdot.shape:
+        raise ValueError(f"s and sdot must have one length, got {len(s)} and {len(sdot)}")
+    return s, sdot
+
+
 def interval_sddot(s, sdot) -> np.ndarray:
     """The constant pseudo-acceleration of every interval, ``(sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.29).
 
     >>> interval_sddot([0.0, 1.0, 2.0], [0.0, 2.0, 0.0]).tolist()
     [2.0, -2.0]
     """
-    x = np.asarray(sdot, dtype=float) ** 2
-    return np.diff(x) / (2.0 * np.diff(np.asarray(s, dtype=float)))
+    s, sdot = _nodes(s, sdot)
+    return np.diff(sdot**2) / (2.0 * np.diff(s))
 
 
 def time_from_nodes(s, sdot) -> np.ndarray:
@@ -273,7 +300,7 @@ def time_from_nodes(s, sdot) -> np.ndarray:
     >>> time_from_nodes([0.0, 1.0, 2.0], [0.0, 2.0, 0.0]).tolist()
     [0.0, 1.0, 2.0]
     """
-    s, sdot = np.asarray(s, dtype=float), np.asarray(sdot, dtype=float)
+    s, sdot = _nodes(s, sdot)
     with np.errstate(divide="ignore"):
         dt = 2.0 * np.diff(s) / (sdot[:-1] + sdot[1:])
     return np.concatenate([[0.0], np.cumsum(dt)])

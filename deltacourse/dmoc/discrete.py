@@ -17,7 +17,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .._checks import count, positive
+from .._checks import count, positive, reals
 
 __all__ = [
     "Lagrangian",
@@ -66,6 +66,7 @@ def discrete_lagrangian(lagrangian: Lagrangian, qk, qk1, h):
     >>> round(discrete_lagrangian(lambda q, v: 0.5 * 2.0 * v**2, 0.0, 0.1, 0.1), 12)
     0.1
     """
+    qk, qk1, h = _value(qk, "qk"), _value(qk1, "qk1"), _step(h, "h")
     return h * lagrangian((qk + qk1) / 2, (qk1 - qk) / h)
 
 
@@ -80,7 +81,7 @@ def discrete_forces(u, h) -> tuple:
     >>> discrete_forces(4.0, 0.5)
     (1.0, 1.0)
     """
-    half = h / 2 * u
+    half = _step(h, "h") / 2 * _value(u, "u")
     return half, half
 
 
@@ -98,7 +99,8 @@ def discrete_forces_trapezoid(u_k, u_k1, h) -> tuple:
     >>> discrete_forces_trapezoid(2.0, 4.0, 0.5)
     (0.5, 1.0)
     """
-    return h / 2 * u_k, h / 2 * u_k1
+    h = _step(h, "h")
+    return h / 2 * _value(u_k, "u_k"), h / 2 * _value(u_k1, "u_k1")
 
 
 @dataclass(frozen=True, eq=False)
@@ -296,6 +298,19 @@ def _cas(x):
     if isinstance(x, (ca.SX, ca.MX, ca.DM)):
         return x
     return ca.DM(np.asarray(x, dtype=float).ravel())
+
+
+def _value(x, name: str):
+    """A CasADi expression as it is; numbers as finite floats (a float, or a float array)."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return x
+    a = reals(x, name)
+    return float(a) if a.ndim == 0 else a
+
+
+def _step(h, name: str):
+    """A time step: a CasADi expression as it is, a number positive and finite."""
+    return h if isinstance(h, (ca.SX, ca.MX, ca.DM)) else positive(h, name)
 
 
 def _result(x):

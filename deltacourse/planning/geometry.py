@@ -17,7 +17,7 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
-from .._checks import count, instance, positive, work
+from .._checks import count, instance, positive, shown, work
 from .inputs import ArrayLike, _as_bounds, _as_clearance, _as_coordinates, _as_point, _as_points, _in_range
 
 #: Absolute tolerance (m) below which touching an obstacle is not a collision.
@@ -82,7 +82,10 @@ def hull_support_terms(nx, ny, points, radius) -> tuple:
     >>> hull_support_terms(0.0, 1.0, [(0.0, 0.0), (1.0, 2.0)], 0.5)
     (0.5, 2.5)
     """
-    return tuple(nx * x + ny * y + radius for x, y in points)
+    try:
+        return tuple(nx * x + ny * y + radius for x, y in points)
+    except (TypeError, ValueError):
+        raise ValueError(f"points must be pairs (x, y), got {shown(points)}") from None
 
 
 class Shape:

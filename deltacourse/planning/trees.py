@@ -88,7 +88,7 @@ class Tree:
 
     def route(self, i: int) -> np.ndarray:
         """The nodes from the root to node ``i`` along the tree."""
-        order = [int(i)]
+        order = [count(i, "i (a node of the tree)", 0, self.n_nodes - 1)]
         while self.parent[order[-1]] >= 0:
             order.append(int(self.parent[order[-1]]))
         return self.nodes[order[::-1]]

@@ -40,7 +40,7 @@ from collections.abc import Callable
 
 from tqdm import tqdm
 
-from .._checks import instance
+from .._checks import flag, instance
 from ..robot import DeltaRobot
 from .chapter3 import table_3_1
 from .chapter4 import GA_PARAMETERS, SEEDS, _tables_4_example, tables_4
@@ -93,6 +93,7 @@ def reproduce(quick: bool = False, progress: bool = True, robot: DeltaRobot | No
         ``.markdown()``, ``.csv()``, ``.write(folder)``.
     """
     robot = DeltaRobot() if robot is None else instance(robot, "robot", DeltaRobot, "a DeltaRobot or None")
+    quick, progress = flag(quick, "quick"), flag(progress, "progress")
     t0 = time.perf_counter()
     rows: list[Row] = []
     steps = _steps(quick, robot)

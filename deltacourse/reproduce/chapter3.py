@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._checks import instance
 from ..robot import DeltaRobot, thesis_tables
 from .report import Row
 
@@ -29,7 +30,7 @@ def table_3_1(robot: DeltaRobot | None = None) -> list[Row]:
     >>> home.thesis, round(home.course, 6)
     (-0.34042, -0.340441)
     """
-    robot = robot or DeltaRobot()
+    robot = DeltaRobot() if robot is None else instance(robot, "robot", DeltaRobot, "a DeltaRobot or None")
     th = thesis_tables()
     t = th["table_3_1"]
     rows = [

@@ -8,6 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import examples
+from .._checks import flag
 from ..planning import ga, prm, shortest_path
 from ..robot import thesis_tables
 from .report import Row, _num
@@ -141,5 +142,6 @@ def tables_4(quick: bool = False) -> list[Row]:
     -------
     list of Row
     """
+    quick = flag(quick, "quick")
     del quick
     return _tables_4_example(1) + _tables_4_example(2)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import examples
+from .._checks import flag, instance
 from ..robot import DeltaRobot, thesis_tables
 from ..trajectory import dmoc, dp_joint, dp_path, phase_plane, select_reference_joint
 from .report import Row, _num
@@ -119,5 +120,6 @@ def tables_5(quick: bool = False, robot: DeltaRobot | None = None) -> list[Row]:
     -------
     list of Row
     """
-    robot = robot or DeltaRobot()
+    quick = flag(quick, "quick")
+    robot = DeltaRobot() if robot is None else instance(robot, "robot", DeltaRobot, "a DeltaRobot or None")
     return _table_5_example(1, quick, robot) + _table_5_example(2, quick, robot)

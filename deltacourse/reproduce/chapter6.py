@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import examples
+from .._checks import flag, instance
 from ..planning import shortest_path
 from ..robot import DeltaRobot, thesis_tables
 from ..sppto import certify, multi_start, thesis_guesses, two_step
@@ -208,5 +209,6 @@ def tables_6(quick: bool = False, robot: DeltaRobot | None = None) -> list[Row]:
     -------
     list of Row
     """
-    robot = robot or DeltaRobot()
+    quick = flag(quick, "quick")
+    robot = DeltaRobot() if robot is None else instance(robot, "robot", DeltaRobot, "a DeltaRobot or None")
     return _table_6_example(1, quick, robot) + _table_6_example(2, quick, robot)

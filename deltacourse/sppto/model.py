@@ -16,6 +16,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from .._checks import instance, points
 from ..dmoc import DiscreteMechanics, discretize
 from ..kinematics import ik_coefficients, ik_symbolic
 from ..robot import DeltaRobot
@@ -59,6 +60,7 @@ def cartesian_lagrangian(robot: DeltaRobot, p, pdot):
     >>> bool(abs(float(cartesian_lagrangian(robot, p, pdot)) - (T - V)) < 1e-10)
     True
     """
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     ik_f, jinv_f = _kinematics(robot)
     p = p if isinstance(p, (ca.SX, ca.MX, ca.DM)) else ca.DM(np.asarray(p, dtype=float))
     pdot = pdot if isinstance(pdot, (ca.SX, ca.MX, ca.DM)) else ca.DM(np.asarray(pdot, dtype=float))
@@ -75,6 +77,7 @@ def cartesian_mechanics(robot: DeltaRobot) -> DiscreteMechanics:
 
     Cached per robot (the Lagrangian callable is built once, so ``discretize``'s own cache hits too).
     """
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     return discretize(lambda q, v: cartesian_lagrangian(robot, q, v), 3)
 
 
@@ -135,12 +138,12 @@ def generalized_force(robot: DeltaRobot, p_a, p_b, tau) -> np.ndarray:
     >>> bool(np.allclose(robot.jacobian(robot.ik(p)).T @ f, tau))
     True
     """
-    a = np.atleast_2d(np.asarray(p_a, dtype=float))
-    b = np.atleast_2d(np.asarray(p_b, dtype=float))
-    u = np.asarray(tau, dtype=float)
-    single = u.ndim == 1
-    u2 = np.atleast_2d(u)
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
+    a, b, u2 = points(p_a, "p_a", 3), points(p_b, "p_b", 3), points(tau, "tau", 3)
+    single = np.ndim(tau) == 1
     m = max(len(a), len(b), len(u2))
+    if any(len(x) not in (1, m) for x in (a, b, u2)):
+        raise ValueError(f"p_a, p_b and tau must hold one row or {m} rows each, got {len(a)}, {len(b)}, {len(u2)}")
     a, b, u2 = (np.broadcast_to(x, (m, 3)) for x in (a, b, u2))
     out = np.array(_force_function(robot).map(m)(a.T, b.T, u2.T)).T
     return out[0] if single else out

@@ -16,9 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from .._checks import count, instance, mapping, option, positive, work
+from .._checks import array, count, instance, mapping, number, option, positive, work
 from ..paths import CartesianPath
 from ..planning import _as_obstacles, ga, is_collision_free, path_length, shortest_path
+from ..planning.visibility import MIN_ARC_STEP
 from ..robot import DeltaRobot
 from ..trajectory import phase_plane
 from ..trajectory.phaseplane import MAX_NODES
@@ -40,10 +41,9 @@ def fillet_polyline(points, radius: float, step: float = math.radians(2.0)) -> n
     >>> bool(np.isclose(np.linalg.norm(np.diff(p, axis=0), axis=1).sum(), 2 - 0.2 + np.pi * 0.1 / 2, atol=1e-3))
     True
     """
-    p = np.asarray(points, dtype=float)
+    p = array(points, "points", (None, 2), 2, "points")
     r = _finite_nonneg(radius, "radius")
-    if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2:
-        raise ValueError(f"points must have shape (m, 2), m >= 2, got {p.shape}")
+    step = number(step, "step", MIN_ARC_STEP, math.pi / 4)
     if r == 0 or len(p) == 2:
         return p.copy()
     out = [p[0]]

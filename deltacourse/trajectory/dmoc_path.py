@@ -19,7 +19,7 @@ from .._checks import option
 from ..dmoc import DiscreteMechanics, DMOCSolution, discretize, solve_fixed_nodes, solve_on_path
 from ..dmoc.solution import _increasing_nodes, _limit_vector
 from ..dynamics import lagrangian_symbolic
-from ..path_dynamics import PathDynamics, acceleration_bounds, as_joint_path, torque_limits
+from ..path_dynamics import PathDynamics, _acceleration_bounds, as_joint_path, torque_limits
 from ..robot import DeltaRobot
 from .phaseplane import _on_grid as phase_plane_on_grid
 from .phaseplane import phase_plane
@@ -217,11 +217,13 @@ def _reachability_steps(pd: PathDynamics) -> np.ndarray:
     x = np.zeros(npts)
     m, c, g, lo, hi = pd.mu, pd.nu, pd.gamma, pd.tau_min, pd.tau_max
     for k in range(npts - 1):
-        up = acceleration_bounds(m[k], c[k], g[k], np.sqrt(x[k]), lo, hi)[1][0]
+        up = _acceleration_bounds(m[k : k + 1], c[k : k + 1], g[k : k + 1], np.sqrt(x[k]), lo, hi)[1][0]
         x[k + 1] = min(vlc[k + 1], max(x[k] + 2 * ds[k] * max(up, 0.0), 0.0))
     x[-1] = 0.0
     for k in range(npts - 2, -1, -1):
-        low = acceleration_bounds(m[k + 1], c[k + 1], g[k + 1], np.sqrt(x[k + 1]), lo, hi)[0][0]
+        low = _acceleration_bounds(m[k + 1 : k + 2], c[k + 1 : k + 2], g[k + 1 : k + 2], np.sqrt(x[k + 1]), lo, hi)[0][
+            0
+        ]
         x[k] = min(x[k], max(x[k + 1] - 2 * ds[k] * min(low, 0.0), 0.0))
     x[0] = 0.0
     v = np.sqrt(np.maximum(x, 0.0))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import fraction, limits, work
+from .._checks import fraction, function, limits, work
 from ..path_dynamics import _FEWER_NODES, MAX_NODES, PathDynamics, as_joint_path
 from ..robot import DeltaRobot
 from .phaseplane import phase_plane
@@ -73,6 +73,8 @@ def bellman(stage_cost, n_s: int, n_v: int):
     """Backward Bellman recursion (5.31) over the stages; ``stage_cost(k)`` is the (n_v, n_v) cost of
     going from velocity index a at node k to b at node k + 1 (``inf``: inadmissible). Rest at the end
     (index 0) and at the start. Returns the optimal index sequence or None."""
+    function(stage_cost, "stage_cost", "stage_cost(k) -> (n_v, n_v) array")
+    n_s, n_v = check_count(n_s, "n_s", 1, MAX_NODES), check_count(n_v, "n_v", 1)
     cost_to_go = np.full(n_v, np.inf)
     cost_to_go[0] = 0.0
     pointer = np.zeros((n_s, n_v), dtype=int)

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .._checks import count as check_count
+from .._checks import instance
 from ..path_dynamics import PathDynamics, time_from_nodes
 from ..paths import JointPath
 
@@ -145,6 +146,7 @@ def _node_fault(traj: Trajectory, tmax: np.ndarray) -> str:
 
 def refuted(traj: Trajectory, fault: str) -> Trajectory:
     """``traj`` with ``converged=False`` and ``fault`` added to its message (as it is if ``fault`` is empty)."""
+    instance(traj, "traj", Trajectory, "a Trajectory")
     if not fault:
         return traj
     message = f"{traj.message}; but {fault}" if traj.message else fault

@@ -81,7 +81,7 @@ def link_transforms(robot: DeltaRobot, theta, half_width: float = 0.025) -> dict
     >>> np.allclose(arm[:3, 3] + arm[:3, 1] * robot.la / 2, robot.elbows([0, 0, 0])[0])
     True
     """
-    th = point(theta, "theta", 3)
+    th = point(theta, "theta", 3, "three joint angles")
     p = robot.fk(th)
     f = robot.motor_points()
     j = robot.elbows(th)

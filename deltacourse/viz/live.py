@@ -20,6 +20,8 @@ from typing import Any
 
 import meshcat
 
+from .._checks import flag
+
 _SERVER_CODE = """\
 import tornado.web
 _listen = tornado.web.Application.listen
@@ -112,6 +114,7 @@ def live_viewer(open_browser: bool = False) -> Iterator[Any]:
             scene.set_pose([0.2, 0.4, 0.3])
             input("look, then press enter")
     """
+    open_browser = flag(open_browser, "open_browser")
     proc, zmq_url, _ = _start_local_server()
 
     def cleanup() -> None:

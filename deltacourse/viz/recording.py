@@ -27,6 +27,7 @@ import meshcat
 import numpy as np
 import umsgpack
 
+from .._checks import count, nonnegative
 from ..robot import DeltaRobot
 
 if TYPE_CHECKING:  # only for the type hint of Scene.delta (scene3d imports this module)
@@ -91,7 +92,7 @@ class RecordingWindow:
     # -- the interface meshcat.Visualizer uses
     def send(self, command: Any) -> None:
         """Record one meshcat command (anything with a ``lower()`` method returning a dict)."""
-        data = command.lower()
+        data = command.lower() if callable(getattr(command, "lower", None)) and not isinstance(command, str) else None
         if not isinstance(data, Mapping) or "type" not in data:
             raise TypeError(f"not a meshcat command: {command!r}")
         self._commands.append(_canonical(data, self._uuids))
@@ -256,6 +257,8 @@ def scene_html(packed_commands: Sequence[bytes], title: str = "Delta robot", com
         The HTML page. ``#meshcat-pane`` carries ``data-meshcat-scene`` (a hash of the
         commands) and, once the commands are replayed, ``data-meshcat-ready``.
     """
+    if isinstance(packed_commands, (str, bytes)) or not all(isinstance(c, (bytes, bytearray)) for c in packed_commands):
+        raise TypeError("packed_commands must be a sequence of msgpack-packed commands (bytes), e.g. window.packed()")
     digest = hashlib.sha256(b"".join(len(c).to_bytes(8, "big") + c for c in packed_commands))
     encoded = [base64.b64encode(c).decode("ascii") for c in packed_commands]
     if compress:
@@ -308,6 +311,10 @@ class Scene:
     title: str = "Delta robot"
     compress: bool = False
     delta: DeltaScene | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        self.fps, self.height = nonnegative(self.fps, "fps"), count(self.height, "height", 1, 10_000)
+        self.n_frames = count(self.n_frames, "n_frames", 0)
 
     @classmethod
     def new(cls, **kwargs) -> Scene:

@@ -26,7 +26,7 @@ import meshcat.animation as mca
 import meshcat.geometry as g
 import numpy as np
 
-from .._checks import nonnegative, number, positive, reals, work
+from .._checks import instance, nonnegative, number, point, positive, reals, work
 from ..robot import DeltaRobot
 from .links import _E, _ROT_X90, _T, _frame_y_to, _homogeneous, link_transforms
 from .obstacles import _obstacle_kind, _path_points, _radius, _xy
@@ -89,10 +89,10 @@ class DeltaScene:
         half_width: float = 0.025,
         show_tcp: bool = True,
     ) -> None:
-        self.vis = vis
-        self.robot = robot
+        self.vis = _visualizer(vis)
+        self.robot = instance(robot, "robot", DeltaRobot, "a DeltaRobot")
         self.prefix = prefix
-        self.half_width = float(half_width)
+        self.half_width = positive(half_width, "half_width")
         self.root = vis[prefix]
         self._build(show_tcp)
         self.set_pose(theta)
@@ -154,12 +154,21 @@ def set_pose(vis: Any, robot: DeltaRobot, theta, prefix: str = "delta", half_wid
 
     Sends one ``set_transform`` per moving link, with the matrices of :func:`link_transforms`.
     """
-    node = vis[prefix]
+    node = _visualizer(vis)[prefix]
     for name, mat in link_transforms(robot, theta, half_width).items():
         node[name].set_transform(mat)
 
 
 # ====================================================================== view, obstacles, paths
+def _visualizer(vis: Any) -> Any:
+    """``vis`` if it is a meshcat visualizer (anything indexable by a path: a Visualizer, an animation frame)."""
+    if isinstance(vis, (str, bytes)) or not callable(getattr(vis, "__getitem__", None)):
+        raise TypeError(
+            f"vis must be a meshcat Visualizer (Scene.new().vis or live_viewer()), got {type(vis).__name__}"
+        )
+    return vis
+
+
 def _view_centre_z(robot: DeltaRobot) -> float:
     zmin = float(np.asarray(robot.workspace, dtype=float)[2, 0])
     return 0.5 * zmin
@@ -186,6 +195,9 @@ def configure_view(
     grid : bool
         Show the floor grid (5 cm cells).
     """
+    _visualizer(vis)
+    if camera is not None:
+        camera = point(camera, "camera", 3)
     zc = _view_centre_z(robot)
     vis["/meshcat"].set_transform(_homogeneous(np.eye(3), [0.0, 0.0, -zc]))
     if grid:
@@ -232,6 +244,8 @@ def draw_obstacles(
     color, opacity
         Material of the prisms.
     """
+    _visualizer(vis)
+    z, height = number(z, "z"), positive(height, "height")
     material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1)
     for k, obs in enumerate(obstacles):
         node = vis[name][str(k)]
@@ -322,6 +336,7 @@ def draw_path(
         Tube radius in m.
     """
     pts = _points3(points, z)
+    _visualizer(vis)
     if radius:
         verts, faces = _tube(pts, float(radius))
         vis[name].set_object(g.TriangularMeshGeometry(verts, faces), g.MeshLambertMaterial(color=color))
@@ -334,6 +349,8 @@ def draw_points(
 ) -> None:
     """Draw points (e.g. PRM nodes or via points) as a point cloud of world-size ``size`` m."""
     pts = _points3(points, z)
+    _visualizer(vis)
+    size = positive(size, "size")
     rgb = np.array([(color >> 16) & 255, (color >> 8) & 255, color & 255], dtype=np.float32) / 255
     colors = np.repeat(rgb[:, None], len(pts), axis=1)
     vis[name].set_object(g.PointsGeometry(pts.T.astype(np.float32), color=colors), g.PointsMaterial(size=size))
