@@ -208,8 +208,9 @@ def _floats(value: Any) -> np.ndarray | None:
         return None
 
 
-def reals(value: Any, name: str) -> np.ndarray:
-    """Finite real numbers of any shape, as a float array (the caller checks the shape it allows).
+def reals(value: Any, name: str, bounds: bool = False) -> np.ndarray:
+    """Finite real numbers of any shape, as a float array (the caller checks the shape it allows); with
+    ``bounds``, ``inf`` and ``-inf`` too (no bound), but never NaN.
 
     >>> reals("20", "tau0")
     Traceback (most recent call last):
@@ -219,8 +220,8 @@ def reals(value: Any, name: str) -> np.ndarray:
     a = _floats(value)
     if a is None:
         raise ValueError(f"{name} must be real numbers, got {shown(value)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains non-finite values: {shown(value)}")
+    if not np.all(~np.isnan(a) if bounds else np.isfinite(a)):
+        raise ValueError(f"{name} contains {'NaN' if bounds else 'non-finite values'}: {shown(value)}")
     return a
 
 

@@ -42,7 +42,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.transforms import Bbox
 
-from ._checks import count, function, instance, number, positive, shown, work
+from ._checks import count, function, instance, mapping, number, positive, shown, work
 
 STATIC_ENV = "DELTACOURSE_STATIC_WIDGETS"
 MAX_PANES = 200
@@ -170,6 +170,8 @@ def render(draw: Callable[..., Any], values: dict[str, Any], dpi: int = 80) -> s
     Printed text becomes a ``<pre>``; every open matplotlib figure becomes an embedded PNG (and is
     closed); a string that ``draw`` returns is taken as HTML and appended.
     """
+    function(draw, "draw", "draw(**values)")
+    values = mapping(values, "values")
     out = io.StringIO()
     before = set(plt.get_fignums())
     with contextlib.redirect_stdout(out), plt.ioff(), _closing_on_error(before):

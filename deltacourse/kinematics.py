@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from ._checks import option, points, reals
+from ._checks import option, point, points, reals
 
 if TYPE_CHECKING:
     from .robot import DeltaRobot
@@ -115,6 +115,8 @@ def fk_symbolic(robot: DeltaRobot, theta):
     >>> np.allclose(np.array(f([0.2, 0.5, 0.4])).ravel(), DeltaRobot().fk([0.2, 0.5, 0.4]))
     True
     """
+    if not isinstance(theta, _SYMBOLIC):
+        theta = ca.DM(point(theta, "theta", 3, "three joint angles"))
     centres = []
     for i in range(3):
         e = ca.DM(_E[i])

@@ -43,7 +43,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ._checks import mapping
+from ._checks import mapping, reals
 
 __all__ = ["Block", "Variables", "options_key", "ipopt_solver", "call_solver"]
 
@@ -65,11 +65,17 @@ class Block:
         return self.shape[0] * self.shape[1]
 
     def scale_array(self) -> np.ndarray:
-        return np.broadcast_to(np.asarray(self.scale, dtype=float), self.shape)
+        scale = reals(self.scale, f"the scale of the block '{self.name}'")
+        try:
+            return np.broadcast_to(scale, self.shape)
+        except ValueError:
+            raise ValueError(
+                f"the scale of the block '{self.name}' must fit its shape {self.shape}, got {scale.shape}"
+            ) from None
 
     def as_matrix(self, value, what: str) -> np.ndarray:
         """``value`` (a number, or anything of the block's shape or size) as a ``shape`` array."""
-        a = np.asarray(value, dtype=float)
+        a = reals(value, f"{what} of the block '{self.name}'", bounds=True)
         if a.ndim == 0:
             return np.full(self.shape, float(a))
         if a.shape == self.shape:
@@ -110,6 +116,8 @@ class Variables:
 
     def symbols(self, kind=ca.SX) -> tuple[ca.SX, dict]:
         """The solver's vector ``x`` and, by name, each block's physical value ``scale * x_block``."""
+        if kind not in (ca.SX, ca.MX):
+            raise ValueError(f"kind must be casadi.SX or casadi.MX, got {kind!r}")
         raw = {b.name: kind.sym(b.name, *b.shape) for b in self.blocks}
         x = ca.vertcat(*(ca.vec(raw[b.name]) for b in self.blocks))
         values = {}
@@ -120,6 +128,8 @@ class Variables:
 
     def split(self, x) -> dict:
         """The solver's (scaled) blocks of a vector ``x`` by name, each with its block's shape (symbolic too)."""
+        if not hasattr(x, "numel") or x.numel() != self.size:
+            raise ValueError(f"expected a vector of {self.size} values (a CasADi symbol), got {x!r}")
         out, k = {}, 0
         for b in self.blocks:
             out[b.name] = ca.reshape(x[k : k + b.size], *b.shape)
@@ -284,5 +294,8 @@ def _ctrl_c() -> Iterator[None]:
 def call_solver(solver: ca.Function, **args) -> dict:
     """Call a solver of :func:`ipopt_solver` with ``args`` (``x0``, ``lbx``, ...); a Ctrl-C while it runs stops
     IPOPT after its current iteration and raises ``KeyboardInterrupt``."""
+    for name, value in args.items():
+        if not isinstance(value, (ca.DM, ca.SX, ca.MX)):
+            reals(value, name, bounds=name.startswith(("lb", "ub")))  # a bound may be infinite
     with _ctrl_c():
         return solver(**args)

@@ -190,7 +190,7 @@ def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np
 
 
 def _acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`acceleration_bounds` of checked ``(n, 3)`` coefficients and an ``(n, 1)`` column ``sdot`` (or a number)."""
+    """:func:`acceleration_bounds` of checked ``(n, 3)`` coefficients, ``sdot`` an ``(n, 1)`` column or a number."""
     x = sdot**2
     lo = np.asarray(tau_min, dtype=float) - c * x - g
     hi = np.asarray(tau_max, dtype=float) - c * x - g

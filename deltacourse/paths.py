@@ -43,7 +43,7 @@ import numpy as np
 from scipy.interpolate import BPoly, CubicSpline
 from scipy.optimize import minimize_scalar
 
-from ._checks import array, count, function, instance
+from ._checks import array, count, function, instance, reals
 from .robot import DeltaRobot, UnreachableError
 
 __all__ = ["CartesianPath", "JointPath", "SINGULARITY_MARGIN", "MAX_KNOTS"]
@@ -275,7 +275,7 @@ class CartesianPath:
 
     # ------------------------------------------------------------------ evaluation
     def _s(self, s) -> np.ndarray:
-        a = np.atleast_1d(np.asarray(s, dtype=float))
+        a = np.atleast_1d(reals(s, "s"))
         if a.ndim != 1:
             raise ValueError(f"s must be a scalar or a 1-D array, got shape {a.shape}")
         if not np.all(np.isfinite(a)):

@@ -17,7 +17,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .._checks import count, positive, reals
+from .._checks import count, positive, reals, shown
 
 __all__ = [
     "Lagrangian",
@@ -186,6 +186,7 @@ class DiscreteMechanics:
         H : ``1 x n`` row of time steps
         qdot0, qdotn : velocities at the ends (zero: rest to rest)
         """
+        Q, U, H = (_matrix(x, name) for x, name in ((Q, "Q"), (U, "U"), (H, "H")))
         n = H.shape[1]
         z = ca.DM.zeros(self.dof)
         v0 = z if qdot0 is None else ca.DM(qdot0)
@@ -202,6 +203,7 @@ class DiscreteMechanics:
         The solvers that compute the gradients their own way (from fitted coefficients on fixed
         nodes, on local interpolants of a curve) assemble the equations here.
         """
+        d1, d2, U, H = (_matrix(x, name) for x, name in ((d1, "d1"), (d2, "d2"), (U, "U"), (H, "H")))
         n = H.shape[1]
         if U.shape[1] not in (n, n + 1):
             raise ValueError(f"U must have n = {n} or n + 1 columns, got {U.shape[1]}")
@@ -300,6 +302,14 @@ def _cas(x):
     return ca.DM(np.asarray(x, dtype=float).ravel())
 
 
+def _matrix(x, name: str):
+    """A CasADi matrix as it is; numbers as a finite DM (a 1-D array as a row)."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return x
+    a = reals(x, name)
+    return ca.DM(np.atleast_2d(a))
+
+
 def _value(x, name: str):
     """A CasADi expression as it is; numbers as finite floats (a float, or a float array)."""
     if isinstance(x, (ca.SX, ca.MX, ca.DM)):
@@ -309,8 +319,15 @@ def _value(x, name: str):
 
 
 def _step(h, name: str):
-    """A time step: a CasADi expression as it is, a number positive and finite."""
-    return h if isinstance(h, (ca.SX, ca.MX, ca.DM)) else positive(h, name)
+    """Time steps: a CasADi expression as it is, numbers positive and finite (a float, or a float array)."""
+    if isinstance(h, (ca.SX, ca.MX, ca.DM)):
+        return h
+    if np.ndim(h) == 0:
+        return positive(h, name)
+    a = reals(h, name)
+    if not np.all(a > 0):
+        raise ValueError(f"{name} must be positive finite numbers, got {shown(h)}")
+    return a
 
 
 def _result(x):

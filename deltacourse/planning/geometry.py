@@ -17,7 +17,7 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
-from .._checks import count, instance, positive, shown, work
+from .._checks import count, instance, nonnegative, positive, shown, work
 from .inputs import ArrayLike, _as_bounds, _as_clearance, _as_coordinates, _as_point, _as_points, _in_range
 
 #: Absolute tolerance (m) below which touching an obstacle is not a collision.
@@ -131,7 +131,7 @@ class Shape:
         >>> Circle((1.0, 0.0), 0.5).support([(1.0, 0.0)]).tolist()
         [1.5]
         """
-        n = np.atleast_2d(np.asarray(directions, dtype=float))
+        n = _as_points(directions, "directions")
         return np.max(np.stack(self.support_terms(n[:, 0], n[:, 1])), axis=0)
 
     @property
@@ -174,6 +174,7 @@ class Shape:
         """The obstacle a path must clear by ``delta + r`` so that rounding its corners with radius ``r``
         keeps the clearance ``delta``: a polygon stays as it is (the fillet cuts the corner of its
         inflated outline, which is round already), a disc of radius above ``r`` shrinks by ``r``."""
+        nonnegative(r, "r")
         return self
 
     def distance(self, points: ArrayLike) -> np.ndarray | float:
@@ -307,6 +308,7 @@ class Rectangle(_ConvexShape):
         object.__setattr__(self, "upper", (float(hi[0]), float(hi[1])))
 
     def shifted(self, dx: float, dy: float) -> Rectangle:
+        dx, dy = _as_point((dx, dy), "(dx, dy)")
         (x0, y0), (x1, y1) = self.lower, self.upper
         return Rectangle((x0 + dx, y0 + dy), (x1 + dx, y1 + dy))
 
@@ -336,9 +338,7 @@ class Polygon(_ConvexShape):
         e = np.roll(v, -1, axis=0) - v
         if np.any(np.linalg.norm(e, axis=1) == 0):
             k = int(np.argmin(np.linalg.norm(e, axis=1)))
-            raise ValueError(
-                f"Polygon has repeated consecutive vertices: {k} and {(k + 1) % len(v)} at {v[k].tolist()}"
-            )
+            raise ValueError(f"Polygon has repeated consecutive vertices: {k} and {(k + 1) % len(v)} at {v[k]}")
         nxt = np.roll(e, -1, axis=0)
         cross = e[:, 0] * nxt[:, 1] - e[:, 1] * nxt[:, 0]  # turn at each vertex
         if np.all(cross < 0):
@@ -355,6 +355,7 @@ class Polygon(_ConvexShape):
         object.__setattr__(self, "vertices", tuple((float(x), float(y)) for x, y in v))
 
     def shifted(self, dx: float, dy: float) -> Polygon:
+        dx, dy = _as_point((dx, dy), "(dx, dy)")
         return Polygon([(x + dx, y + dy) for x, y in self.vertices])
 
     @cached_property
@@ -399,9 +400,11 @@ class Circle(Shape):
         return [], [(np.asarray(self.center, dtype=float), self.radius + _as_clearance(clearance))]
 
     def shifted(self, dx: float, dy: float) -> Circle:
+        dx, dy = _as_point((dx, dy), "(dx, dy)")
         return Circle((self.center[0] + dx, self.center[1] + dy), self.radius)
 
     def shrunk_for_fillet(self, r: float) -> Circle:
+        r = nonnegative(r, "r")
         return Circle(self.center, self.radius - r) if self.radius > r else self
 
     def segment_distance(self, a: ArrayLike, b: ArrayLike) -> np.ndarray:
@@ -451,12 +454,8 @@ def penetration_depth(points: ArrayLike, obstacle: Obstacle, per_segment: int = 
     p = _as_points(points)
     instance(obstacle, "obstacle", Shape, "a Rectangle, Circle or Polygon")
     per_segment = count(per_segment, "per_segment", 1, MAX_SAMPLES, "the segments' samples are that close already")
-    work(
-        (len(p) - 1) * (per_segment + 1.0),
-        "the number of samples, segments x (per_segment + 1),",
-        MAX_SAMPLES,
-        "take fewer samples per segment",
-    )
+    samples = (len(p) - 1) * (per_segment + 1.0)
+    work(samples, "the number of samples, segments x (per_segment + 1),", MAX_SAMPLES, "take fewer per segment")
     if len(p) == 1:
         return float(max(0.0, -float(obstacle.signed_distance(p[0]))))
     w = np.linspace(0.0, 1.0, per_segment + 1)[:, None]
@@ -494,9 +493,8 @@ def winding_numbers(path: ArrayLike, reference: ArrayLike, obstacles: Iterable[O
     """
     p, r = _as_points(path, "path"), _as_points(reference, "reference")
     scale = max(1.0, float(np.max(np.abs(np.vstack([p, r])))))
-    if not (
-        np.allclose(p[0], r[0], rtol=0, atol=1e-9 * scale) and np.allclose(p[-1], r[-1], rtol=0, atol=1e-9 * scale)
-    ):
+    ends = np.abs(np.stack([p[0] - r[0], p[-1] - r[-1]]))
+    if np.max(ends) > 1e-9 * scale:
         raise ValueError(
             f"path and reference must have the same end points, got {p[0].tolist()} -> {p[-1].tolist()} and "
             f"{r[0].tolist()} -> {r[-1].tolist()}"
@@ -505,9 +503,7 @@ def winding_numbers(path: ArrayLike, reference: ArrayLike, obstacles: Iterable[O
     out = []
     for i, o in enumerate(_as_obstacles(obstacles)):
         if np.min(_point_segment_distance(o.interior_point, loop[:-1], loop[1:])) <= 1e-12 * scale:
-            raise ValueError(
-                f"path or reference passes through the inner point {o.interior_point.tolist()} of obstacle {i}"
-            )
+            raise ValueError(f"path or reference passes through the inner point {o.interior_point} of obstacle {i}")
         d = loop - o.interior_point
         turn = np.angle(np.exp(1j * np.diff(np.arctan2(d[:, 1], d[:, 0])))).sum()
         out.append(int(np.round(turn / (2 * np.pi))))

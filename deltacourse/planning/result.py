@@ -23,6 +23,7 @@ from .geometry import (
     _as_clearance,
     _as_obstacles,
     _as_point,
+    _as_points,
     _in_bounds,
     _segments_free,
 )
@@ -87,9 +88,7 @@ class Query:
 
     def free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Which segments ``[a_i, b_i]`` stay in the bounds and clear of the inflated obstacles."""
-        return _segments_free(
-            np.asarray(a, dtype=float), np.asarray(b, dtype=float), self.obstacles, self.clearance, self.bounds
-        )
+        return _segments_free(_as_points(a, "a"), _as_points(b, "b"), self.obstacles, self.clearance, self.bounds)
 
 
 @dataclass(frozen=True, eq=False)

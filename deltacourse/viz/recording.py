@@ -27,7 +27,7 @@ import meshcat
 import numpy as np
 import umsgpack
 
-from .._checks import count, nonnegative
+from .._checks import count, flag, nonnegative
 from ..robot import DeltaRobot
 
 if TYPE_CHECKING:  # only for the type hint of Scene.delta (scene3d imports this module)
@@ -151,7 +151,7 @@ class RecordingWindow:
 
     def packed(self, compact: bool = True) -> list[bytes]:
         """The commands msgpack-packed, exactly as meshcat sends them to its viewer."""
-        cmds = self.compacted() if compact else self._commands
+        cmds = self.compacted() if flag(compact, "compact") else self._commands
         return [umsgpack.packb(c) for c in cmds]
 
     def __repr__(self) -> str:
@@ -339,18 +339,20 @@ class Scene:
 
         ``compress`` (default :attr:`compress`) inlines the viewer gzip-compressed.
         """
-        c = self.compress if compress is None else bool(compress)
+        c = self.compress if compress is None else flag(compress, "compress")
         return scene_html(self.window.packed(), title=self.title, compress=c)
 
     def save(self, path: str | os.PathLike, compress: bool | None = None) -> Path:
         """Write :meth:`to_html` to ``path`` (UTF-8) and return the path."""
+        if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+            raise ValueError(f"path must be the name of a file, got {path!r}")
         p = Path(path)
         p.write_text(self.to_html(compress), encoding="utf-8")
         return p
 
     def iframe(self, height: int | None = None, compress: bool | None = None) -> str:
         """An ``<iframe srcdoc=...>`` holding the page: isolated, so many can share a page."""
-        h = int(self.height if height is None else height)
+        h = self.height if height is None else count(height, "height", 1, 10_000)
         page = self.to_html(compress)
         scene_id = re.search(r'data-meshcat-scene="([0-9a-f]+)"', page).group(1)
         return (
