@@ -125,7 +125,8 @@ class Case:
 
     @property
     def id(self) -> str:
-        return self.label or getattr(self.target, "__qualname__", str(self.target))
+        name = getattr(self.target, "__qualname__", str(self.target))
+        return f"{name}: {self.label}" if self.label else name
 
 
 def C(target, call, error, match, label=""):
