@@ -279,7 +279,7 @@ def plot_links(ax, a, b, **kw):
     >>> len(ax.collections[0].get_segments())
     2
     """
-    a, b = _path_points(a, "a"), _path_points(b, "b")
+    a, b = _path_points(a, "a", empty=True), _path_points(b, "b", empty=True)  # no links: nothing drawn
     if len(a) != len(b):
         raise ValueError(f"a and b must hold as many points, got {len(a)} and {len(b)}")
     ax = _axes(ax)

@@ -21,12 +21,13 @@ def _xy(obj: Any, name: str) -> np.ndarray:
     return a
 
 
-def _path_points(points, name: str = "points") -> np.ndarray:
-    """A path to draw: at least one point of 2 or 3 finite coordinates, shape ``(k, 2)`` or ``(k, 3)``."""
+def _path_points(points, name: str = "points", empty: bool = False) -> np.ndarray:
+    """A path to draw: at least one point (none with ``empty``) of 2 or 3 finite coordinates, shape ``(k, 2)`` or
+    ``(k, 3)``."""
     pts = reals(points, name)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         raise ValueError(f"{name} must have shape (k, 2) or (k, 3), got {pts.shape}")
-    if not len(pts):
+    if not (len(pts) or empty):
         raise ValueError(f"{name} is empty: there is nothing to draw")
     return pts
 
