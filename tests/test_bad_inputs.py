@@ -811,7 +811,7 @@ DMOC = [
 # ---------------------------------------------------------------------------------------------- SPPTO
 SPPTO = [
     C(sp.sppto, lambda: sp.sppto(None, *examples.sppto(1)), T, "robot must be a DeltaRobot, got None"),
-    C(sp.sppto, lambda: sp.sppto(R, *examples.sppto(1), n=10**5), V, "n must be an integer from 2 to 400", "size"),
+    C(sp.sppto, lambda: sp.sppto(R, *examples.sppto(1), n=10**5), V, "n must be an integer from 2 to 100", "size"),
     C(
         sp.sppto,
         lambda: sp.sppto(R, *examples.sppto(1), h_bounds=(0.1, 0.01)),

@@ -9,8 +9,8 @@ import numpy as np
 from .._checks import count, nonnegative, point
 from ..robot import DeltaRobot, UnreachableError
 
-#: the most intervals of an SPPTO problem (its NLP grows with them; a few hundred take some seconds)
-MAX_INTERVALS = 400
+#: the most intervals of an SPPTO problem (its NLP grows with them: 100 take some seconds, 400 minutes)
+MAX_INTERVALS = 100
 
 #: the genetic algorithm's parameters of Table 4.1 (path guesses and the two-step method's GA plans)
 _GA_TABLE_4_1: dict = dict(generations=200, population=15, elitism=0.2, mutation=0.015, crossover=0.75)

@@ -19,13 +19,13 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .._checks import array, instance, mapping, option, reals
+from .._checks import array, count, instance, mapping, option, reals
 from ..dmoc import discrete_inverse_dynamics
 from ..paths import CartesianPath
 from ..planning import _as_obstacles, ga, is_collision_free, shortest_path
 from ..robot import DeltaRobot
 from ..trajectory import phase_plane
-from .common import _GA_TABLE_4_1, _check_n, _distinct, _frozen, _point3
+from .common import _GA_TABLE_4_1, _distinct, _frozen, _point3
 from .model import _torques_from_forces, cartesian_mechanics
 from .problem import SPPTOGuess, SPPTOProblem, SPPTOSolution
 
@@ -65,7 +65,7 @@ def resample_polyline(points, n: int) -> np.ndarray:
     [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 2.0], [1.0, 3.0]]
     """
     p = array(points, "points", (None, None), 2, "points")
-    n = _check_n(n, 1)
+    n = count(n, "n", 1, 1_000_000, "a polyline that fine is a curve already")
     seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
     keep = seg > 1e-12
     p = np.vstack([p[0], p[1:][keep]])
@@ -129,7 +129,7 @@ def initial_path(
     """
     s0, g0 = _point3(start, "start"), _point3(goal, "goal")
     obs = _as_obstacles(obstacles)
-    n = _check_n(n, 1)
+    n = count(n, "n", 1, 1_000_000, "a polyline that fine is a curve already")
     option(side, "side", ("left", "right"))
     b = np.asarray(DeltaRobot().workspace[:2] if bounds is None else bounds, dtype=float)
     d = g0[:2] - s0[:2]
