@@ -169,13 +169,17 @@ def ik_roots(a, b, k):
     if isinstance(a, _SYMBOLIC) or isinstance(b, _SYMBOLIC) or isinstance(k, _SYMBOLIC):
         alpha, beta = ca.atan2(b, a), ca.acos(k / ca.sqrt(a**2 + b**2))
         sign = 1 - 2 * (b > 0)
-    else:
-        a, b, k = reals(a, "a"), reals(b, "b"), reals(k, "k")
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = k / np.hypot(a, b)
+        return alpha + sign * beta, alpha - sign * beta
+    return _roots(*(reals(x, name, bounds=True) for x, name in ((a, "a"), (b, "b"), (k, "k"))))
+
+
+def _roots(a: np.ndarray, b: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`ik_roots` of NumPy arrays, unchecked: NaN in (a point far out), NaN out (out of reach)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = k / np.hypot(a, b)
         alpha = np.arctan2(b, a)
-        beta = np.arccos(np.where(np.abs(ratio) <= 1.0, ratio, np.nan))
-        sign = np.where(b > 0, -1.0, 1.0)
+    beta = np.arccos(np.where(np.abs(ratio) <= 1.0, ratio, np.nan))
+    sign = np.where(b > 0, -1.0, 1.0)
     return alpha + sign * beta, alpha - sign * beta
 
 

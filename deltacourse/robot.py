@@ -40,7 +40,7 @@ import numpy as np
 from . import dynamics
 from ._checks import array, count, fraction, nonnegative, number, positive
 from ._checks import seed as check_seed
-from .kinematics import _E, PHI, _as_batch, _trilaterate, fk_symbolic, ik_coefficients, ik_roots, ik_symbolic
+from .kinematics import _E, PHI, _as_batch, _roots, _trilaterate, fk_symbolic, ik_coefficients, ik_roots, ik_symbolic
 
 __all__ = [
     "UnreachableError",
@@ -243,9 +243,11 @@ class DeltaRobot:
         return theta[0] if single else theta
 
     def _ik_raw(self, pb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Closed-form IK of a batch without raising: angles (NaN where none) and a mask per leg."""
-        a, b, k = (np.stack(parts, axis=1) for parts in zip(*(ik_coefficients(self, pb.T, i) for i in range(3))))
-        theta, _ = ik_roots(a, b, k)
+        """Closed-form IK of a batch without raising: angles (NaN where none) and a mask per leg. A point far out
+        (say at 1e300 m) overflows to infinity, hence NaN: out of reach, without a warning."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            a, b, k = (np.stack(parts, axis=1) for parts in zip(*(ik_coefficients(self, pb.T, i) for i in range(3))))
+            theta, _ = _roots(a, b, k)
         ok = np.isfinite(theta)
         return np.angle(np.exp(1j * theta)), ok  # wrap to (-pi, pi]
 
