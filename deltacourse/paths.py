@@ -237,9 +237,9 @@ class CartesianPath:
         if not t1 > t0:
             raise ValueError(f"t_span must be finite with t1 > t0, got {t_span!r}")
         n_knots = count(n_knots, "n_knots", 2, MAX_KNOTS, "the default resolves a smooth curve")
-        for name, f in (("func", func), ("dfunc", dfunc), ("ddfunc", ddfunc)):
-            if f is not None or name == "func":
-                function(f, name, "f(t) -> (n, 3) array")
+        for arg, f in (("func", func), ("dfunc", dfunc), ("ddfunc", ddfunc)):
+            if f is not None or arg == "func":
+                function(f, arg, "f(t) -> (n, 3) array")
 
         def checked(f, what):
             def g(t):

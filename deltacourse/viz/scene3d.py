@@ -496,7 +496,7 @@ def animate(
         raise ValueError(f"theta must have shape ({tt.size}, 3), got {th.shape}")
     if tt.size < 2 or np.any(np.diff(tt) <= 0):
         raise ValueError("t must hold at least two strictly increasing times")
-    fps, slowdown, hold = positive(fps, "fps"), positive(slowdown, "slowdown"), nonnegative(hold, "hold")
+    positive(fps, "fps"), positive(slowdown, "slowdown"), nonnegative(hold, "hold")  # as given: an int fps stays one
     play = (tt[-1] - tt[0]) * slowdown  # s of playback
     work(
         (play + hold) * fps,
