@@ -20,18 +20,10 @@ error). With the error ``e = theta - theta_ref`` and the gain matrices ``K_p``, 
 * PD plus the planned torques: ``tau = τ̂_ref - K_p e - K_d edot`` with ``τ̂_ref`` the model's inverse dynamics
   along the reference, the torques the plan was made with; with zero gains it is the plan run open loop.
 
-The motors saturate: the applied torque is the law clipped to ``[-tau_max, tau_max]``.
-
-The steps:
-
-* :func:`plan_reference` -- a trajectory of :mod:`deltacourse.trajectory` as ``theta_ref(t)``,
-  ``thetadot_ref(t)``, ``thetaddot_ref(t)``, exact between the nodes (constant ``sddot``, (5.29));
-  :func:`still_reference` -- one pose held;
-* :func:`gains` -- ``K_p``, ``K_d`` from a natural frequency and a damping ratio;
-* :func:`computed_torque`, :func:`pd_gravity`, :func:`pd_feedforward` -- the laws (:func:`law_function` by
-  name); :func:`saturate` -- the motors' limit;
-* :func:`track` -- the closed loop, integrated by the classical Runge-Kutta method (RK4) with fixed
-  steps that end on the reference's nodes; it returns a :class:`Tracking`.
+The motors saturate (:func:`saturate`): the applied torque is the law clipped to ``[-tau_max, tau_max]``.
+:func:`plan_reference` turns a trajectory into ``theta_ref(t)`` and its derivatives, exact between the nodes
+(constant ``sddot``, (5.29)), :func:`still_reference` holds one pose, :func:`gains` sets ``K_p``, ``K_d``;
+:func:`track` integrates the closed loop by RK4 with steps that end on the nodes and returns a :class:`Tracking`.
 
 Examples
 --------
@@ -56,6 +48,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from ._checks import array, instance, limits, number, option, point, positive, work
 from .dynamics import _euler_lagrange_function
 from .path_dynamics import as_joint_path, torque_limits
 from .robot import DeltaRobot, UnreachableError
@@ -81,6 +74,10 @@ __all__ = [
 
 #: the control laws of :func:`track`
 LAWS = ("computed-torque", "pd-gravity", "pd-feedforward")
+#: what the values of a joint-space argument are, for its messages
+_ANGLES = "three numbers, one per joint"
+#: the most integration steps of :func:`track` (about 0.1 ms each)
+MAX_STEPS = 100_000
 
 
 # ====================================================================== the reference
@@ -164,8 +161,7 @@ def plan_reference(robot: DeltaRobot, path, trajectory: Trajectory) -> Reference
     >>> bool(np.allclose(th, plan.theta)) and bool(np.allclose(dth, plan.dtheta))
     True
     """
-    if not isinstance(trajectory, Trajectory):
-        raise TypeError(f"trajectory must be a deltacourse.trajectory.Trajectory, got {type(trajectory).__name__}")
+    instance(trajectory, "trajectory", Trajectory, "a deltacourse.trajectory.Trajectory")
     jp = as_joint_path(robot, path)
     s = np.asarray(trajectory.s, dtype=float)
     sdot = np.asarray(trajectory.sdot, dtype=float)
@@ -193,11 +189,8 @@ def still_reference(theta, duration: float) -> Reference:
     >>> th.tolist(), float(abs(dth).max() + abs(ddth).max())
     ([[0.1, 0.2, 0.3], [0.1, 0.2, 0.3]], 0.0)
     """
-    th = np.asarray(theta, dtype=float)
-    if th.shape != (3,) or not np.all(np.isfinite(th)):
-        raise ValueError(f"theta must be three finite joint angles, got {theta!r}")
-    if not (np.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration must be a positive number of seconds, got {duration!r}")
+    th = point(theta, "theta", 3, _ANGLES)
+    duration = positive(duration, "duration")
 
     def evaluate(t, side="right"):
         m = np.atleast_1d(np.asarray(t, dtype=float)).size
@@ -218,9 +211,8 @@ def with_mass_error(robot: DeltaRobot, error: float) -> DeltaRobot:
     >>> round(heavy.m_nt / robot.m_nt, 12), round(heavy.ib / robot.ib, 12), heavy.la == robot.la
     (1.1, 1.1, True)
     """
-    if not (np.isfinite(error) and error > -1):
-        raise ValueError(f"error must be a number above -1 (a share of the masses), got {error!r}")
-    f = 1.0 + float(error)
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
+    f = 1.0 + number(error, "error (a share of the masses)", low=-1.0, low_open=True)
     return replace(
         robot,
         ma=robot.ma * f,
@@ -233,9 +225,21 @@ def with_mass_error(robot: DeltaRobot, error: float) -> DeltaRobot:
 
 
 # ====================================================================== the laws
-def _values(a):
-    """``a`` as an array of floats; a CasADi symbol as it is (:func:`_closed_loop` builds the laws on symbols)."""
-    return a if isinstance(a, ca.SX) else np.asarray(a, dtype=float)
+def _law_inputs(theta, dtheta, ref, kp, kd) -> tuple:
+    """The arguments of a control law: CasADi symbols as they are (:func:`_closed_loop`), numbers checked --
+    three joint angles and velocities, a reference of three such rows, 3 x 3 gains."""
+    if isinstance(theta, ca.SX):
+        return theta, dtheta, tuple(ref), kp, kd
+    if isinstance(ref, (str, bytes)) or len(ref) != 3:
+        raise ValueError(f"ref must be (theta_ref, dtheta_ref, ddtheta_ref), got {ref!r}")
+    names = ("theta_ref", "dtheta_ref", "ddtheta_ref")
+    return (
+        point(theta, "theta", 3, _ANGLES),
+        point(dtheta, "dtheta", 3, _ANGLES),
+        tuple(point(a, name, 3, _ANGLES) for a, name in zip(ref, names)),
+        array(kp, "kp", (3, 3)),
+        array(kd, "kd", (3, 3)),
+    )
 
 
 def _model_torque(model: DeltaRobot, theta, dtheta, ddtheta):
@@ -280,11 +284,8 @@ def gains(omega_n: float, zeta: float = 1.0) -> tuple[float, float]:
     >>> gains(20.0, 1.0)
     (400.0, 40.0)
     """
-    if not (np.isfinite(omega_n) and omega_n > 0):
-        raise ValueError(f"omega_n must be a positive number (rad/s), got {omega_n!r}")
-    if not (np.isfinite(zeta) and zeta > 0):
-        raise ValueError(f"zeta must be a positive number, got {zeta!r}")
-    return float(omega_n) ** 2, 2.0 * float(zeta) * float(omega_n)
+    omega_n, zeta = positive(omega_n, "omega_n"), positive(zeta, "zeta")
+    return omega_n**2, 2.0 * zeta * omega_n
 
 
 def commanded_acceleration(theta, dtheta, ref, kp, kd) -> np.ndarray:
@@ -295,7 +296,7 @@ def commanded_acceleration(theta, dtheta, ref, kp, kd) -> np.ndarray:
     ...                        np.eye(3), np.eye(3)).tolist()
     [-1.0, -1.0, -1.0]
     """
-    th_r, dth_r, ddth_r = (_values(a) for a in ref)
+    theta, dtheta, (th_r, dth_r, ddth_r), kp, kd = _law_inputs(theta, dtheta, ref, kp, kd)
     return ddth_r - kd @ (dtheta - dth_r) - kp @ (theta - th_r)
 
 
@@ -345,7 +346,7 @@ def pd_gravity(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
     >>> bool(np.allclose(tau, robot.inverse_dynamics(th, zero, zero)))
     True
     """
-    theta, dtheta, (th_r, dth_r, _) = _values(theta), _values(dtheta), (_values(a) for a in ref)
+    theta, dtheta, (th_r, dth_r, _), kp, kd = _law_inputs(theta, dtheta, ref, kp, kd)
     gravity = _model_torque(model, theta, 0 * theta, 0 * theta)  # Ĝ(theta): the torque that holds it at rest
     return -kp @ (theta - th_r) - kd @ (dtheta - dth_r) + gravity
 
@@ -364,16 +365,13 @@ def pd_feedforward(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
     >>> bool(np.allclose(tau, robot.inverse_dynamics(th, dth, ddth)))
     True
     """
-    theta, dtheta, (th_r, dth_r, ddth_r) = _values(theta), _values(dtheta), (_values(a) for a in ref)
+    theta, dtheta, (th_r, dth_r, ddth_r), kp, kd = _law_inputs(theta, dtheta, ref, kp, kd)
     return _model_torque(model, th_r, dth_r, ddth_r) - kp @ (theta - th_r) - kd @ (dtheta - dth_r)
 
 
 def law_function(law: str) -> Callable:
     """The law of that name in :data:`LAWS`: ``law(model, theta, dtheta, ref, kp, kd) -> tau`` (ValueError if none)."""
-    laws = dict(zip(LAWS, (computed_torque, pd_gravity, pd_feedforward)))
-    if law not in laws:
-        raise ValueError(f"law must be one of {LAWS}, got {law!r}")
-    return laws[law]
+    return dict(zip(LAWS, (computed_torque, pd_gravity, pd_feedforward)))[option(law, "law", LAWS)]
 
 
 def saturate(tau, tau_max) -> np.ndarray:
@@ -384,8 +382,10 @@ def saturate(tau, tau_max) -> np.ndarray:
     """
     if isinstance(tau, ca.SX):
         return ca.fmin(ca.fmax(tau, -tau_max), tau_max)
-    tm = np.asarray(tau_max, dtype=float)
-    return np.clip(np.asarray(tau, dtype=float), -tm, tm)
+    tq = np.asarray(tau, dtype=float)
+    if tq.ndim == 0 or tq.shape[-1] != 3:
+        raise ValueError(f"tau must have shape (3,) or (m, 3), got shape {tq.shape}")
+    return np.clip(tq, -limits(tau_max, "tau_max"), limits(tau_max, "tau_max"))
 
 
 def saturation_share(t, tau_law, tau_max) -> float:
@@ -406,7 +406,7 @@ def saturation_share(t, tau_law, tau_max) -> float:
         raise ValueError("t must hold at least two strictly increasing times")
     if tl.shape != (tt.size, 3):
         raise ValueError(f"tau_law must have shape ({tt.size}, 3), got {tl.shape}")
-    over = np.any(np.abs(tl[:-1]) > np.asarray(tau_max, dtype=float) * (1 + 1e-9), axis=1)
+    over = np.any(np.abs(tl[:-1]) > limits(tau_max, "tau_max") * (1 + 1e-9), axis=1)
     return float(np.sum(np.diff(tt)[over]) / (tt[-1] - tt[0]))
 
 
@@ -584,11 +584,11 @@ def track(
         N m s/rad for the two PD laws (for PD plus the planned torques zero is allowed: open loop); a
         scalar means that value times the identity.
     dt : float, optional
-        Largest step in s (default 5e-4 s). The steps also end on the plan's nodes, so a plan of
-        ``n`` intervals takes at least ``n`` steps. Between the nodes everything is smooth unless a
-        motor saturates, and RK4's error falls like ``dt⁴``: with the exact model the error stays at
-        about 1e-9 rad; with a model error, a quarter of the default step changes the largest error
-        by less than 1e-4 of itself (see the tests).
+        Largest step in s (default 5e-4 s); at most :data:`MAX_STEPS` steps in all. The steps also end
+        on the plan's nodes, so a plan of ``n`` intervals takes at least ``n`` steps. Between the nodes
+        everything is smooth unless a motor saturates, and RK4's error falls like ``dt⁴``: with the
+        exact model the error stays at about 1e-9 rad; with a model error, a quarter of the default
+        step changes the largest error by less than 1e-4 of itself (see the tests).
     tau_max : float or array_like (3,), optional
         The motors' limit (default: the plant's ``tau_max``).
     theta0, dtheta0 : array_like (3,), optional
@@ -623,19 +623,23 @@ def track(
     ...
     ValueError: law must be one of ('computed-torque', 'pd-gravity', 'pd-feedforward'), got 'pid'
     """
-    law_function(law)  # a known law, or ValueError
+    option(law, "law", LAWS)
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     reference = _as_reference(robot, reference)
-    model = robot if model is None else model
-    if not isinstance(model, DeltaRobot):
-        raise TypeError(f"model must be a DeltaRobot, got {type(model).__name__}")
+    model = robot if model is None else instance(model, "model", DeltaRobot, "a DeltaRobot")
     zero_ok = law == "pd-feedforward"  # zero gains: the plan open loop
     kp_m, kd_m = _gain_matrix(kp, "kp", zero_ok), _gain_matrix(kd, "kd", zero_ok)
-    dt = 5e-4 if dt is None else dt
-    if not (np.isfinite(dt) and dt > 0):
-        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    dt = 5e-4 if dt is None else positive(dt, "dt")
     _, tmax = torque_limits(robot, tau_max)
+    breaks = np.asarray(reference.breaks, dtype=float)
+    work(
+        (breaks[-1] - breaks[0]) / dt + len(breaks),
+        f"the number of steps of {dt:g} s over the reference's {breaks[-1] - breaks[0]:g} s",
+        MAX_STEPS,
+        "take a larger dt (RK4's error falls like dt^4: the default 5e-4 s is accurate to about 1e-9 rad)",
+    )
 
-    t = _step_times(np.asarray(reference.breaks, dtype=float), dt)
+    t = _step_times(breaks, dt)
     h = np.diff(t)
     m = len(t)
     # the RK4 stages need the reference (theta, thetadot, thetaddot in one row of 9) at t_j (row j of r), at
@@ -643,11 +647,8 @@ def track(
     r = np.hstack(reference.evaluate(np.concatenate([t, t[:-1] + 0.5 * h])))
     r_end = np.hstack(reference.evaluate(t[1:], side="left"))
 
-    th = r[0, :3].copy() if theta0 is None else np.asarray(theta0, dtype=float)
-    dth = r[0, 3:6].copy() if dtheta0 is None else np.asarray(dtheta0, dtype=float)
-    for name, v in (("theta0", th), ("dtheta0", dth)):
-        if v.shape != (3,) or not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be three finite numbers, got {v!r}")
+    th = r[0, :3].copy() if theta0 is None else point(theta0, "theta0", 3, _ANGLES)
+    dth = r[0, 3:6].copy() if dtheta0 is None else point(dtheta0, "dtheta0", 3, _ANGLES)
 
     stage = _Evaluator(_closed_loop(robot, model, law), np.concatenate([kp_m.ravel("F"), kd_m.ravel("F"), tmax]))
 

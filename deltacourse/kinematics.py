@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from ._checks import option, point, points, reals
+
 if TYPE_CHECKING:
     from .robot import DeltaRobot
 
@@ -29,17 +31,8 @@ _E = np.stack([np.cos(PHI), np.sin(PHI), np.zeros(3)], axis=1)  # row i: unit ve
 
 def _as_batch(x, name: str, width: int = 3) -> tuple[np.ndarray, bool]:
     """Validate ``x`` as shape (width,) or (n, width) of finite floats; return (batch, was_single)."""
-    a = np.asarray(x, dtype=float)
-    if a.ndim == 1 and a.shape[0] == width:
-        single = True
-        a = a[None, :]
-    elif a.ndim == 2 and a.shape[1] == width:
-        single = False
-    else:
-        raise ValueError(f"{name} must have shape ({width},) or (n, {width}), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} contains non-finite values: {x!r}")
-    return a, single
+    a = points(x, name, width, min_count=0)
+    return a, np.ndim(x) == 1
 
 
 def _trilaterate(centres, radius, xp):
@@ -124,6 +117,8 @@ def fk_symbolic(robot: DeltaRobot, theta):
     >>> np.allclose(np.array(f([0.2, 0.5, 0.4])).ravel(), DeltaRobot().fk([0.2, 0.5, 0.4]))
     True
     """
+    if not isinstance(theta, _SYMBOLIC):
+        theta = ca.DM(point(theta, "theta", 3, "three joint angles"))
     centres = []
     for i in range(3):
         e = ca.DM(_E[i])
@@ -146,6 +141,11 @@ def ik_coefficients(robot: DeltaRobot, p, i: int):
     >>> bool(np.isclose(a, k))   # theta = 0 solves a cos(theta) + b sin(theta) = K
     True
     """
+    option(i, "i (the leg: 0, 1 or 2)", (0, 1, 2))
+    if not isinstance(p, _SYMBOLIC):
+        p = reals(p, "p")
+        if p.ndim == 0 or len(p) != 3:
+            raise ValueError(f"p must hold the three coordinates x, y, z (shape (3,) or (3, n)), got shape {p.shape}")
     c, s = float(np.cos(PHI[i])), float(np.sin(PHI[i]))
     x = p[0] * c + p[1] * s
     y = -p[0] * s + p[1] * c
@@ -173,12 +173,17 @@ def ik_roots(a, b, k):
     if isinstance(a, _SYMBOLIC) or isinstance(b, _SYMBOLIC) or isinstance(k, _SYMBOLIC):
         alpha, beta = ca.atan2(b, a), ca.acos(k / ca.sqrt(a**2 + b**2))
         sign = 1 - 2 * (b > 0)
-    else:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = k / np.hypot(a, b)
+        return alpha + sign * beta, alpha - sign * beta
+    return _roots(*(reals(x, name, bounds=True) for x, name in ((a, "a"), (b, "b"), (k, "k"))))
+
+
+def _roots(a: np.ndarray, b: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`ik_roots` of NumPy arrays, unchecked: NaN in (a point far out), NaN out (out of reach)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = k / np.hypot(a, b)
         alpha = np.arctan2(b, a)
-        beta = np.arccos(np.where(np.abs(ratio) <= 1.0, ratio, np.nan))
-        sign = np.where(b > 0, -1.0, 1.0)
+    beta = np.arccos(np.where(np.abs(ratio) <= 1.0, ratio, np.nan))
+    sign = np.where(b > 0, -1.0, 1.0)
     return alpha + sign * beta, alpha - sign * beta
 
 

@@ -47,12 +47,15 @@ from functools import cached_property
 
 import numpy as np
 
+from ._checks import array, count, instance, limits, reals, work
 from .dynamics import coriolis_matrix, gravity_vector, mass_matrix
 from .paths import CartesianPath, JointPath
 from .robot import DeltaRobot
 
 __all__ = [
     "ZERO_INERTIA",
+    "MAX_NODES",
+    "MAX_POINTS",
     "PathDynamics",
     "path_dynamics",
     "velocity_limit_curve",
@@ -72,15 +75,51 @@ __all__ = [
 #: |mu_i(s)| at or below this (kg m) counts as zero inertia: joint i's torque does not depend on sddot
 ZERO_INERTIA = 1e-12
 
+#: the most intervals of a grid of a path's nodes (:meth:`PathDynamics.on_grid`, every timing method's ``n``)
+MAX_NODES = 100_000
+#: the most points the dynamics of a path are evaluated at in one call (:meth:`PathDynamics.on`)
+MAX_POINTS = 200_000
+
 
 # ====================================================================== inputs
 def as_joint_path(robot: DeltaRobot, path) -> JointPath:
-    """The path in joint space, ``theta = f(s)``: a JointPath as it is, a CartesianPath through the IK."""
+    """The path in joint space, ``theta = f(s)``: a JointPath as it is, a CartesianPath through the IK.
+
+    A JointPath must belong to a robot of ``robot``'s geometry (``L_A``, ``L_B``, ``R_A``, ``R_B``): its
+    angles put another robot's plate elsewhere. The masses may differ (a payload, a model error).
+
+    >>> from deltacourse.paths import CartesianPath
+    >>> jp = CartesianPath.from_waypoints([[0, 0, -0.4], [0.05, 0, -0.4]]).joint_path(DeltaRobot())
+    >>> as_joint_path(DeltaRobot(payload=0.1), jp) is jp
+    True
+    >>> as_joint_path(DeltaRobot(la=0.2, lb=0.45), jp)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: the joint path was made for a robot with L_A = 0.15 m, L_B = 0.4 m, ...
+    """
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     if isinstance(path, JointPath):
+        if any(getattr(path.robot, k) != getattr(robot, k) for k in _GEOMETRY):
+
+            def text(r):
+                return ", ".join(f"{label} = {getattr(r, k):g} m" for k, label in zip(_GEOMETRY, _LABELS))
+
+            raise ValueError(
+                f"the joint path was made for a robot with {text(path.robot)}, not for this one ({text(robot)}): "
+                "its angles put this robot's plate elsewhere; map the Cartesian path again with "
+                "path.path.joint_path(robot)"
+            )
         return path
     if isinstance(path, CartesianPath):
         return path.joint_path(robot)
     raise TypeError(f"path must be a CartesianPath or a JointPath, got {type(path).__name__}")
+
+
+#: what to do instead of a grid beyond MAX_NODES
+_FEWER_NODES = "a timing converges on far fewer nodes; split a path that long into pieces"
+
+#: the parameters of a robot that its joint paths depend on, and their symbols
+_GEOMETRY, _LABELS = ("la", "lb", "ra", "rb"), ("L_A", "L_B", "R_A", "R_B")
 
 
 def torque_limits(robot: DeltaRobot, tau_max=None) -> tuple[np.ndarray, np.ndarray]:
@@ -89,10 +128,7 @@ def torque_limits(robot: DeltaRobot, tau_max=None) -> tuple[np.ndarray, np.ndarr
     >>> torque_limits(DeltaRobot(), [1.0, 2.0, 3.0])[0].tolist()
     [-1.0, -2.0, -3.0]
     """
-    tm = robot.tau_max if tau_max is None else tau_max
-    tm = np.broadcast_to(np.asarray(tm, dtype=float), (3,)).copy()
-    if not np.all(np.isfinite(tm)) or np.any(tm <= 0):
-        raise ValueError(f"tau_max must be positive and finite, got {tau_max!r}")
+    tm = limits(instance(robot, "robot", DeltaRobot, "a DeltaRobot").tau_max if tau_max is None else tau_max, "tau_max")
     return -tm, tm
 
 
@@ -136,15 +172,23 @@ def coefficients_from_inverse_dynamics(dynamics, q, dq, ddq) -> tuple[np.ndarray
     return m, c, g
 
 
+def _coefficients(m, c, g) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``mu, nu, gamma`` as three finite float arrays of one shape ``(n, 3)`` (a single ``(3,)`` row as ``n = 1``)."""
+    m, c, g = (np.atleast_2d(reals(a, name)) for a, name in ((m, "mu"), (c, "nu"), (g, "gamma")))
+    if not (m.shape == c.shape == g.shape and m.ndim == 2 and m.shape[1] == 3):
+        raise ValueError(f"mu, nu and gamma must have one shape (n, 3), got {m.shape}, {c.shape} and {g.shape}")
+    return m, c, g
+
+
 def torques(m, c, g, sdot, sddot) -> np.ndarray:
     """The torques along the path, ``tau = mu sddot + nu sdot² + gamma`` (5.6), shape (n, 3).
 
     >>> torques([[1.0, 0, 0]], [[0, 2.0, 0]], [[0, 0, 3.0]], [2.0], [5.0]).tolist()
     [[5.0, 8.0, 3.0]]
     """
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
-    x = np.broadcast_to(np.asarray(sdot, dtype=float) ** 2, m.shape[:1])[:, None]
-    sdd = np.broadcast_to(np.asarray(sddot, dtype=float), m.shape[:1])[:, None]
+    m, c, g = _coefficients(m, c, g)
+    x = _per_node(sdot, "sdot", len(m)) ** 2
+    sdd = _per_node(sddot, "sddot", len(m))
     return m * sdd + c * x + g
 
 
@@ -177,10 +221,13 @@ def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np
     >>> alpha.tolist(), beta.tolist()
     ([-2.0], [2.0])
     """
-    m = np.atleast_2d(np.asarray(m, dtype=float))
-    c = np.atleast_2d(np.asarray(c, dtype=float))
-    g = np.atleast_2d(np.asarray(g, dtype=float))
-    x = np.broadcast_to(np.asarray(sdot, dtype=float) ** 2, m.shape[:1])[:, None]
+    m, c, g = _coefficients(m, c, g)
+    return _acceleration_bounds(m, c, g, _per_node(sdot, "sdot", len(m)), tau_min, tau_max)
+
+
+def _acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`acceleration_bounds` of checked ``(n, 3)`` coefficients, ``sdot`` an ``(n, 1)`` column or a number."""
+    x = sdot**2
     lo = np.asarray(tau_min, dtype=float) - c * x - g
     hi = np.asarray(tau_max, dtype=float) - c * x - g
     zero = np.abs(m) <= ZERO_INERTIA
@@ -202,7 +249,7 @@ def bound_lines(m, c, g, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray, np.n
     >>> [a.tolist() for a in bound_lines([[2.0, 0, 0]], [[4.0, 0, 0]], [[0.0, 0, 0]], -4.0, 4.0)]
     [[[2.0, inf, inf]], [[-2.0, -inf, -inf]], [[-2.0, 0.0, 0.0]]]
     """
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
+    m, c, g = _coefficients(m, c, g)
     zero = np.abs(m) <= ZERO_INERTIA
     safe = np.where(zero, 1.0, m)
     b = np.where(zero, 0.0, -c / safe)
@@ -215,7 +262,7 @@ def bound_lines(m, c, g, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray, np.n
 
 def zero_inertia_cap(m, c, g, tau_min, tau_max) -> np.ndarray:
     """The cap on ``x = sdot²`` of the zero-inertia joints, where ``nu_i x + gamma_i`` reaches a limit, (n,)."""
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
+    m, c, g = _coefficients(m, c, g)
     zero = np.abs(m) <= ZERO_INERTIA
     with np.errstate(divide="ignore", invalid="ignore"):
         cap = np.where(c > 0, (tau_max - g) / c, (tau_min - g) / c)
@@ -234,7 +281,7 @@ def vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
     >>> vlc_squared([[1.0, -1.0, 0.0]], [[-1.0, -1.0, 0.0]], [[0.0, 0.0, 0.0]], -2.0, 2.0).tolist()
     [2.0]
     """
-    m, c, g = (np.atleast_2d(np.asarray(a, dtype=float)) for a in (m, c, g))
+    m, c, g = _coefficients(m, c, g)
     tau_min = np.broadcast_to(np.asarray(tau_min, dtype=float), (3,))
     tau_max = np.broadcast_to(np.asarray(tau_max, dtype=float), (3,))
     a_up, a_low, b = bound_lines(m, c, g, tau_min, tau_max)
@@ -257,14 +304,30 @@ def vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
     return np.maximum(np.min(caps, axis=0), 0.0)
 
 
+def _per_node(v, name: str, n: int) -> np.ndarray:
+    """A value per node (or one for all) as an ``(n, 1)`` column."""
+    a = reals(v, name)
+    if a.size not in (1, n):
+        raise ValueError(f"{name} must be one number or one per node ({n}), got shape {a.shape}")
+    return np.broadcast_to(a.ravel(), (n,))[:, None]
+
+
+def _nodes(s, sdot) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes ``s`` and pseudo-velocities ``sdot`` there: two finite 1-D arrays of one length, at least two."""
+    s, sdot = array(s, "s", (None,), 2, "nodes"), array(sdot, "sdot", (None,))
+    if s.shape != sdot.shape:
+        raise ValueError(f"s and sdot must have one length, got {len(s)} and {len(sdot)}")
+    return s, sdot
+
+
 def interval_sddot(s, sdot) -> np.ndarray:
     """The constant pseudo-acceleration of every interval, ``(sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.29).
 
     >>> interval_sddot([0.0, 1.0, 2.0], [0.0, 2.0, 0.0]).tolist()
     [2.0, -2.0]
     """
-    x = np.asarray(sdot, dtype=float) ** 2
-    return np.diff(x) / (2.0 * np.diff(np.asarray(s, dtype=float)))
+    s, sdot = _nodes(s, sdot)
+    return np.diff(sdot**2) / (2.0 * np.diff(s))
 
 
 def time_from_nodes(s, sdot) -> np.ndarray:
@@ -273,7 +336,7 @@ def time_from_nodes(s, sdot) -> np.ndarray:
     >>> time_from_nodes([0.0, 1.0, 2.0], [0.0, 2.0, 0.0]).tolist()
     [0.0, 1.0, 2.0]
     """
-    s, sdot = np.asarray(s, dtype=float), np.asarray(sdot, dtype=float)
+    s, sdot = _nodes(s, sdot)
     with np.errstate(divide="ignore"):
         dt = 2.0 * np.diff(s) / (sdot[:-1] + sdot[1:])
     return np.concatenate([[0.0], np.cumsum(dt)])
@@ -327,7 +390,8 @@ class PathDynamics:
         an ``inverse_dynamics`` method to take ``mu, nu, gamma`` from instead of Codourey's model of
         ``robot`` (:func:`coefficients_from_inverse_dynamics`); the robot still maps the path to the joints.
         """
-        s = np.atleast_1d(np.asarray(s, dtype=float))
+        s = array(np.atleast_1d(s), "s", (None,), 1, "nodes")
+        work(len(s), "the number of points in s", MAX_POINTS, "evaluate the dynamics at fewer points, or in batches")
         tmin, tmax = torque_limits(robot, tau_max)
         jp = as_joint_path(robot, path)
         return cls.from_values(robot, s, *jp.derivatives(s), (tmin, tmax), hold, path=jp, dynamics=dynamics)
@@ -350,7 +414,8 @@ class PathDynamics:
 
     @classmethod
     def on_grid(cls, robot: DeltaRobot, path, n: int, tau_max=None, hold: bool = True, dynamics=None) -> PathDynamics:
-        """The dynamics at ``n + 1`` equally spaced nodes from 0 to the path's length."""
+        """The dynamics at ``n + 1`` equally spaced nodes from 0 to the path's length (``n <=`` :data:`MAX_NODES`)."""
+        n = count(n, "n", 1, MAX_NODES, _FEWER_NODES)
         jp = as_joint_path(robot, path)
         return cls.on(robot, jp, np.linspace(0.0, jp.length, n + 1), tau_max, hold, dynamics)
 

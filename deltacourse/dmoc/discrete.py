@@ -17,6 +17,8 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from .._checks import count, positive, reals, shown
+
 __all__ = [
     "Lagrangian",
     "DiscreteMechanics",
@@ -64,6 +66,7 @@ def discrete_lagrangian(lagrangian: Lagrangian, qk, qk1, h):
     >>> round(discrete_lagrangian(lambda q, v: 0.5 * 2.0 * v**2, 0.0, 0.1, 0.1), 12)
     0.1
     """
+    qk, qk1, h = _value(qk, "qk"), _value(qk1, "qk1"), _step(h, "h")
     return h * lagrangian((qk + qk1) / 2, (qk1 - qk) / h)
 
 
@@ -78,7 +81,7 @@ def discrete_forces(u, h) -> tuple:
     >>> discrete_forces(4.0, 0.5)
     (1.0, 1.0)
     """
-    half = h / 2 * u
+    half = _step(h, "h") / 2 * _value(u, "u")
     return half, half
 
 
@@ -96,7 +99,8 @@ def discrete_forces_trapezoid(u_k, u_k1, h) -> tuple:
     >>> discrete_forces_trapezoid(2.0, 4.0, 0.5)
     (0.5, 1.0)
     """
-    return h / 2 * u_k, h / 2 * u_k1
+    h = _step(h, "h")
+    return h / 2 * _value(u_k, "u_k"), h / 2 * _value(u_k1, "u_k1")
 
 
 @dataclass(frozen=True, eq=False)
@@ -182,6 +186,7 @@ class DiscreteMechanics:
         H : ``1 x n`` row of time steps
         qdot0, qdotn : velocities at the ends (zero: rest to rest)
         """
+        Q, U, H = (_matrix(x, name) for x, name in ((Q, "Q"), (U, "U"), (H, "H")))
         n = H.shape[1]
         z = ca.DM.zeros(self.dof)
         v0 = z if qdot0 is None else ca.DM(qdot0)
@@ -198,6 +203,7 @@ class DiscreteMechanics:
         The solvers that compute the gradients their own way (from fitted coefficients on fixed
         nodes, on local interpolants of a curve) assemble the equations here.
         """
+        d1, d2, U, H = (_matrix(x, name) for x, name in ((d1, "d1"), (d2, "d2"), (U, "U"), (H, "H")))
         n = H.shape[1]
         if U.shape[1] not in (n, n + 1):
             raise ValueError(f"U must have n = {n} or n + 1 columns, got {U.shape[1]}")
@@ -294,6 +300,34 @@ def _cas(x):
     if isinstance(x, (ca.SX, ca.MX, ca.DM)):
         return x
     return ca.DM(np.asarray(x, dtype=float).ravel())
+
+
+def _matrix(x, name: str):
+    """A CasADi matrix as it is; numbers as a finite DM (a 1-D array as a row)."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return x
+    a = reals(x, name)
+    return ca.DM(np.atleast_2d(a))
+
+
+def _value(x, name: str):
+    """A CasADi expression as it is; numbers as finite floats (a float, or a float array)."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return x
+    a = reals(x, name)
+    return float(a) if a.ndim == 0 else a
+
+
+def _step(h, name: str):
+    """Time steps: a CasADi expression as it is, numbers positive and finite (a float, or a float array)."""
+    if isinstance(h, (ca.SX, ca.MX, ca.DM)):
+        return h
+    if np.ndim(h) == 0:
+        return positive(h, name)
+    a = reals(h, name)
+    if not np.all(a > 0):
+        raise ValueError(f"{name} must be positive finite numbers, got {shown(h)}")
+    return a
 
 
 def _result(x):
@@ -585,10 +619,8 @@ def integrate_del(lagrangian, q0, q1, h: float, n: int, forces=None) -> np.ndarr
         raise ValueError(f"q0 and q1 must be vectors of equal length, got {np.shape(q0)} and {np.shape(q1)}")
     if not (np.all(np.isfinite(q0a)) and np.all(np.isfinite(q1a))):
         raise ValueError("q0 and q1 must be finite")
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"h must be positive and finite, got {h!r}")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"n must be a positive integer, got {n!r}")
+    h = positive(h, "h")
+    n = count(n, "n", 1, 10_000_000, "integrate in pieces")
     dof = len(q0a)
     if forces is None:
         ua = np.zeros((n, dof))

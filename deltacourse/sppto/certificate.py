@@ -12,11 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from .._checks import count, instance, nonnegative
 from ..paths import CartesianPath
 from ..planning import is_collision_free
 from ..robot import DeltaRobot, UnreachableError
 from ..trajectory import time_optimal
-from .common import _check_n, _distinct, _min_distance
+from ..trajectory.convex import MAX_CONVEX_NODES
+from .common import _distinct, _min_distance
 from .problem import SPPTOSolution
 from .twostep import TwoStepSolution
 
@@ -113,7 +115,9 @@ def certify(robot: DeltaRobot, solution, n: int = 1000, time_tolerance: float = 
     -------
     Certificate
     """
-    n = _check_n(n, 1)
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
+    n = count(n, "n", 2, MAX_CONVEX_NODES, "a thousand intervals resolve the C² curve")
+    time_tolerance = nonnegative(time_tolerance, "time_tolerance")
     if isinstance(solution, TwoStepSolution):
         return _certify_two_step(robot, solution, n, time_tolerance)
     if not isinstance(solution, SPPTOSolution):
@@ -141,6 +145,8 @@ def _certify_sppto(robot: DeltaRobot, solution: SPPTOSolution, n: int, time_tole
         notes.append("torque limit exceeded")
     notes += _timing_notes(timed, ratio, time_tolerance, "DMOC time")
     passed = bool(free and spline_free and tr <= 1 + 1e-6 and np.isfinite(ratio) and not notes)
+    if not passed and not notes:  # every check that failed says so above; this is a guard, not a verdict
+        notes.append("a check failed")
     return Certificate(
         "sppto",
         bool(free),

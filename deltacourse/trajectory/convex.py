@@ -26,11 +26,16 @@ import casadi as ca
 import numpy as np
 from scipy import sparse
 
+from ..nlp import call_solver, ipopt_solver
 from ..path_dynamics import PathDynamics
 from ..robot import DeltaRobot
-from .result import Trajectory, assemble_trajectory, grid_dynamics
+from .phaseplane import _on_grid as phase_plane_on_grid
+from .result import Trajectory, assemble_trajectory, grid_dynamics, refuted
 
-__all__ = ["convex_topp"]
+__all__ = ["convex_topp", "MAX_CONVEX_NODES"]
+
+#: the most intervals of :func:`convex_topp` (IPOPT takes some seconds there)
+MAX_CONVEX_NODES = 10_000
 
 #: IPOPT's settings: quiet, a tight tolerance (the problem is convex, IPOPT converges fast)
 _IPOPT = {
@@ -163,10 +168,10 @@ def _solve(name: str, objective: ca.Function, A: ca.DM, bounds, z0: np.ndarray, 
     n = (nz + 1) // 2
     z = ca.MX.sym("z", nz)
     opts = _IPOPT if warm is None else {**_IPOPT, **_WARM}
-    solver = ca.nlpsol(name, "ipopt", {"x": z, "f": objective(z[: n - 1]), "g": ca.mtimes(A, z)}, opts)
+    solver = ipopt_solver(name, {"x": z, "f": objective(z[: n - 1]), "g": ca.mtimes(A, z)}, opts)
     lbz = np.concatenate([np.zeros(n - 1), np.full(n, -np.inf)])
     start = {} if warm is None else {"lam_g0": warm["lam_g"], "lam_x0": warm["lam_x"]}
-    sol = solver(x0=z0, lbx=lbz, ubx=np.full(nz, np.inf), lbg=bounds[0], ubg=bounds[1], **start)
+    sol = call_solver(solver, x0=z0, lbx=lbz, ubx=np.full(nz, np.inf), lbg=bounds[0], ubg=bounds[1], **start)
     multipliers = {"lam_g": np.asarray(sol["lam_g"], dtype=float).ravel(), "lam_x": np.asarray(sol["lam_x"]).ravel()}
     return np.asarray(sol["x"], dtype=float).ravel(), multipliers, solver.stats()
 
@@ -217,7 +222,7 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None, dynamics=No
     robot : DeltaRobot
     path : CartesianPath or JointPath
     n : int
-        Number of intervals (at least 2).
+        Number of intervals, ``2 <= n <=`` :data:`MAX_CONVEX_NODES`.
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
     dynamics : object, optional
@@ -252,7 +257,16 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None, dynamics=No
     >>> bool(abs(traj.total_time / phase_plane(robot, path, n=40).total_time - 1) < 1e-6)
     True
     """
-    pd = grid_dynamics(robot, path, n, tau_max, "convex_topp", dynamics)
+    pd = grid_dynamics(
+        robot,
+        path,
+        n,
+        tau_max,
+        "convex_topp",
+        dynamics,
+        MAX_CONVEX_NODES,
+        "the phase plane solves the same model on more nodes",
+    )
     objective, A, bounds, z0, (b_ref, a_ref) = _program(pd)
     z, _, stats = _solve("convex_topp", objective, A, bounds, z0)
     b, a = _unscale(z, b_ref, a_ref)
@@ -260,4 +274,17 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None, dynamics=No
     converged = bool(stats.get("success", False))
     info = {"b": b, "a": a, "iterations": int(stats.get("iter_count", -1)), "return_status": status}
     message = f"IPOPT: {status} after {info['iterations']} iterations"
-    return assemble_trajectory("convex-topp", pd, np.sqrt(b), info, message=message, converged=converged)
+    traj = assemble_trajectory("convex-topp", pd, np.sqrt(b), info, message=message, converged=converged)
+    return refuted(traj, _slower_than_the_phase_plane(pd, traj)) if traj.converged else traj
+
+
+def _slower_than_the_phase_plane(pd: PathDynamics, traj: Trajectory) -> str:
+    """Why ``traj`` is not the optimum of its grid ("" if it may be): the phase plane's greedy sweep solves the same
+    discrete model with an admissible motion, so the optimum is never slower (1e-6 for rounding)."""
+    try:
+        greedy = phase_plane_on_grid(pd).total_time
+    except ValueError:  # the sweep finds no motion on these nodes: nothing to compare with
+        return ""
+    if traj.total_time > greedy * (1 + 1e-6):
+        return f"its time {traj.total_time:.6g} s is above the phase plane's {greedy:.6g} s on the same nodes"
+    return ""

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..path_dynamics import PathDynamics
 from ..robot import DeltaRobot
-from .convex import _kinematic_rows, _matrix, _scales, _solve, _time_objective, _torque_rows, _unscale
+from .convex import MAX_CONVEX_NODES, _kinematic_rows, _matrix, _scales, _solve, _time_objective, _torque_rows, _unscale
 from .phaseplane import sweep
 from .result import Trajectory, assemble_trajectory, grid_dynamics, peak_points_per_interval
 
@@ -243,7 +243,16 @@ def time_optimal(robot: DeltaRobot, path, n: int = 200, tol: float = 1e-3, tau_m
     t_start = time.perf_counter()
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0.0 < float(tol) < 1.0:
         raise ValueError(f"tol must be a number in (0, 1), got {tol!r}")
-    pd = grid_dynamics(robot, path, n, tau_max, "time_optimal", dynamics)
+    pd = grid_dynamics(
+        robot,
+        path,
+        n,
+        tau_max,
+        "time_optimal",
+        dynamics,
+        MAX_CONVEX_NODES,
+        "the grid's time is within 0.5 % at n = 1000",
+    )
     points = _CheckPoints.on(robot, pd, peak_points_per_interval(n))
     ds, limits, tmax = np.diff(pd.s), (pd.tau_min, pd.tau_max), pd.tau_max
     _, b_ref, a_ref, t_ref = _scales(pd)

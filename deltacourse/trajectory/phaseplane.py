@@ -165,7 +165,7 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None, dynamics=Non
     robot : DeltaRobot
     path : CartesianPath or JointPath
     n : int
-        Number of intervals.
+        Number of intervals, ``2 <= n <=`` :data:`~deltacourse.path_dynamics.MAX_NODES`.
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
     dynamics : object, optional
@@ -202,7 +202,11 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None, dynamics=Non
     ...
     ValueError: the torque limits cannot hold the robot on this path: at s = 0.0000 m joint 2 needs -0.709 N m ...
     """
-    pd = grid_dynamics(robot, path, n, tau_max, "phase_plane", dynamics)
+    return _on_grid(grid_dynamics(robot, path, n, tau_max, "phase_plane", dynamics))
+
+
+def _on_grid(pd: PathDynamics) -> Trajectory:
+    """:func:`phase_plane` on the nodes of ``pd`` (a grid that :func:`.result.grid_dynamics` has checked)."""
     s, xmax = pd.s, pd.vlc_squared
     x, u, decel, K, worst = sweep(pd)
     still = (x[:-1] <= 0) & (x[1:] <= 0)  # an interval that starts and ends at rest takes forever

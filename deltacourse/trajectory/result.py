@@ -4,12 +4,14 @@ of its torques between the nodes (:func:`evaluate_dense`, constant pseudo-accele
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
 
-from ..path_dynamics import PathDynamics, as_joint_path, time_from_nodes, torque_limits
+from .._checks import count as check_count
+from .._checks import instance
+from ..path_dynamics import _FEWER_NODES, MAX_NODES, PathDynamics, as_joint_path, time_from_nodes, torque_limits
 from ..paths import JointPath
 from ..robot import DeltaRobot
 
@@ -20,6 +22,8 @@ __all__ = [
     "evaluate_dense",
     "grid_dynamics",
     "peak_points_per_interval",
+    "refuted",
+    "NODE_TORQUE_TOLERANCE",
 ]
 
 #: the dense check of :attr:`Trajectory.peak_torque_ratio`: this many points per interval, and more on a
@@ -35,6 +39,10 @@ def peak_points_per_interval(n: int) -> int:
     (10, 40, 286)
     """
     return max(PEAK_POINTS_PER_INTERVAL, math.ceil(PEAK_POINTS_MIN / n))
+
+
+#: a trajectory whose torques at its nodes exceed the limits by more than this share is not called converged
+NODE_TORQUE_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,7 +73,9 @@ class Trajectory:
     reference : int or None
         ``dp-joint`` only: the reference joint (1, 2 or 3).
     converged : bool
-        False if the method did not finish normally (see ``message``).
+        False if the method did not finish normally, or if its result fails the method's own checks
+        (see ``message``): every value finite, the time increasing, the torques at the nodes within
+        ``(1 +`` :data:`NODE_TORQUE_TOLERANCE` ``) tau_max``, and the checks of the method.
     message : str
         What happened, in words.
     info : dict
@@ -123,23 +133,26 @@ class Trajectory:
         return float(dense["overshoot"])
 
 
-def check_count(value, name: str, minimum: int) -> int:
-    """``value`` as an int, or ValueError if it is not an integer ``>= minimum``."""
-    if isinstance(value, bool) or int(value) != value or int(value) < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def grid_dynamics(robot: DeltaRobot, path, n, tau_max, method: str, dynamics=None) -> PathDynamics:
+def grid_dynamics(
+    robot: DeltaRobot,
+    path,
+    n,
+    tau_max,
+    method: str,
+    dynamics=None,
+    maximum: int = MAX_NODES,
+    advice: str = _FEWER_NODES,
+) -> PathDynamics:
     """The path dynamics on ``n + 1`` equally spaced nodes, checked as every method on such a grid needs.
 
     ValueError if ``n`` is not an integer of at least 2 (on a single interval the pseudo-acceleration
     is constant, so a motion that starts and ends at rest never moves), if the torque limits cannot
     hold the robot against gravity somewhere (:meth:`PathDynamics.check_holding`), or if the velocity
     limit curve touches zero inside the path. ``method`` names the caller in the message; ``dynamics``: the
-    model of the robot's dynamics to plan with, as in :class:`~deltacourse.path_dynamics.PathDynamics`.
+    model of the robot's dynamics to plan with, as in :class:`~deltacourse.path_dynamics.PathDynamics`; ``n``
+    at most ``maximum`` (``advice`` says what to do instead).
     """
-    n = check_count(n, "n", 1)
+    n = check_count(n, "n", 1, maximum, advice)
     if n < 2:
         raise ValueError(
             f"{method} needs n >= 2 intervals: on a single interval the pseudo-acceleration is "
@@ -171,6 +184,8 @@ def assemble_trajectory(
     ``info`` gains ``effort``, ``∫ Σ (tau_i / tau_max_i)² dt`` (per interval the mean of the two ends),
     and ``tau_max``; and ``dynamics``, the model the timing planned with, where it is not Codourey's
     (:attr:`Trajectory.peak_torque_ratio` checks with the same model).
+    A result that fails the checks at the nodes (:attr:`Trajectory.converged`) comes back
+    with ``converged=False`` and the reason appended to ``message``.
     """
     s, tmax = pd.s, pd.tau_max
     node_tau, sdd = pd.node_torques(sdot)
@@ -183,7 +198,7 @@ def assemble_trajectory(
     info.setdefault("tau_max", tmax)
     if pd.dynamics is not None:
         info.setdefault("dynamics", pd.dynamics)
-    return Trajectory(
+    traj = Trajectory(
         total_time=float(t[-1]),
         t=t,
         s=s,
@@ -200,6 +215,34 @@ def assemble_trajectory(
         path=pd.path,
         robot=pd.robot,
     )
+    return refuted(traj, _node_fault(traj, tmax)) if converged else traj
+
+
+def _node_fault(traj: Trajectory, tmax: np.ndarray) -> str:
+    """What is wrong with a trajectory at its nodes ("" if nothing): non-finite values, a clock that runs
+    backwards, torques beyond the limits by more than :data:`NODE_TORQUE_TOLERANCE`."""
+    parts = (traj.t, traj.sdot, traj.theta, traj.tau, [traj.total_time])
+    if not all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in parts):
+        return "its result has non-finite values"
+    if not (traj.total_time > 0 and np.all(np.diff(traj.t) >= 0)):
+        return f"its time stamps do not increase from 0 to a positive total time ({traj.total_time:g} s)"
+    ratio = np.abs(traj.tau) / tmax
+    k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    if ratio[k, i] > 1 + NODE_TORQUE_TOLERANCE:
+        return (
+            f"the torque of joint {i + 1} at node {k} (s = {traj.s[k]:.4f} m) is {ratio[k, i]:.6g} times its "
+            f"limit (allowed: 1 + {NODE_TORQUE_TOLERANCE:g})"
+        )
+    return ""
+
+
+def refuted(traj: Trajectory, fault: str) -> Trajectory:
+    """``traj`` with ``converged=False`` and ``fault`` added to its message (as it is if ``fault`` is empty)."""
+    instance(traj, "traj", Trajectory, "a Trajectory")
+    if not fault:
+        return traj
+    message = f"{traj.message}; but {fault}" if traj.message else fault
+    return replace(traj, converged=False, message=message)
 
 
 def evaluate_dense(
@@ -220,7 +263,8 @@ def evaluate_dense(
         The path the trajectory was computed for.
     traj : Trajectory
     per_interval : int
-        Sub-intervals per interval.
+        Sub-intervals per interval, at most 1000 (and at most
+        :data:`~deltacourse.path_dynamics.MAX_POINTS` points in all).
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
     dynamics : object, optional
@@ -247,7 +291,8 @@ def evaluate_dense(
     >>> bool(0.98 < d["overshoot"] < 1.02), bool(d["saturated_fraction"] > 0.9)
     (True, True)
     """
-    per_interval = check_count(per_interval, "per_interval", 1)
+    per_interval = check_count(per_interval, "per_interval", 1, 1000, "the torques change little within an interval")
+    instance(traj, "traj", Trajectory, "a Trajectory")
     jp = as_joint_path(robot, path)
     _, tmax = torque_limits(robot, tau_max)
     s = np.asarray(traj.s, dtype=float)

@@ -27,6 +27,7 @@ import meshcat
 import numpy as np
 import umsgpack
 
+from .._checks import count, flag, nonnegative
 from ..robot import DeltaRobot
 
 if TYPE_CHECKING:  # only for the type hint of Scene.delta (scene3d imports this module)
@@ -91,7 +92,7 @@ class RecordingWindow:
     # -- the interface meshcat.Visualizer uses
     def send(self, command: Any) -> None:
         """Record one meshcat command (anything with a ``lower()`` method returning a dict)."""
-        data = command.lower()
+        data = command.lower() if callable(getattr(command, "lower", None)) and not isinstance(command, str) else None
         if not isinstance(data, Mapping) or "type" not in data:
             raise TypeError(f"not a meshcat command: {command!r}")
         self._commands.append(_canonical(data, self._uuids))
@@ -150,7 +151,7 @@ class RecordingWindow:
 
     def packed(self, compact: bool = True) -> list[bytes]:
         """The commands msgpack-packed, exactly as meshcat sends them to its viewer."""
-        cmds = self.compacted() if compact else self._commands
+        cmds = self.compacted() if flag(compact, "compact") else self._commands
         return [umsgpack.packb(c) for c in cmds]
 
     def __repr__(self) -> str:
@@ -256,6 +257,8 @@ def scene_html(packed_commands: Sequence[bytes], title: str = "Delta robot", com
         The HTML page. ``#meshcat-pane`` carries ``data-meshcat-scene`` (a hash of the
         commands) and, once the commands are replayed, ``data-meshcat-ready``.
     """
+    if isinstance(packed_commands, (str, bytes)) or not all(isinstance(c, (bytes, bytearray)) for c in packed_commands):
+        raise TypeError("packed_commands must be a sequence of msgpack-packed commands (bytes), e.g. window.packed()")
     digest = hashlib.sha256(b"".join(len(c).to_bytes(8, "big") + c for c in packed_commands))
     encoded = [base64.b64encode(c).decode("ascii") for c in packed_commands]
     if compress:
@@ -309,6 +312,10 @@ class Scene:
     compress: bool = False
     delta: DeltaScene | None = field(default=None, repr=False)
 
+    def __post_init__(self) -> None:
+        self.fps, self.height = nonnegative(self.fps, "fps"), count(self.height, "height", 1, 10_000)
+        self.n_frames = count(self.n_frames, "n_frames", 0)
+
     @classmethod
     def new(cls, **kwargs) -> Scene:
         """An empty scene recording into a fresh :class:`RecordingWindow`."""
@@ -332,18 +339,20 @@ class Scene:
 
         ``compress`` (default :attr:`compress`) inlines the viewer gzip-compressed.
         """
-        c = self.compress if compress is None else bool(compress)
+        c = self.compress if compress is None else flag(compress, "compress")
         return scene_html(self.window.packed(), title=self.title, compress=c)
 
     def save(self, path: str | os.PathLike, compress: bool | None = None) -> Path:
         """Write :meth:`to_html` to ``path`` (UTF-8) and return the path."""
+        if not isinstance(path, (str, os.PathLike)) or not str(path).strip():
+            raise ValueError(f"path must be the name of a file, got {path!r}")
         p = Path(path)
         p.write_text(self.to_html(compress), encoding="utf-8")
         return p
 
     def iframe(self, height: int | None = None, compress: bool | None = None) -> str:
         """An ``<iframe srcdoc=...>`` holding the page: isolated, so many can share a page."""
-        h = int(self.height if height is None else height)
+        h = self.height if height is None else count(height, "height", 1, 10_000)
         page = self.to_html(compress)
         scene_id = re.search(r'data-meshcat-scene="([0-9a-f]+)"', page).group(1)
         return (

@@ -26,10 +26,14 @@ import meshcat.animation as mca
 import meshcat.geometry as g
 import numpy as np
 
+from .._checks import instance, nonnegative, number, point, positive, reals, work
 from ..robot import DeltaRobot
 from .links import _E, _ROT_X90, _T, _frame_y_to, _homogeneous, link_transforms
-from .obstacles import _obstacle_kind, _xy
+from .obstacles import _obstacle_kind, _path_points, _radius, _xy
 from .recording import Scene
+
+#: the most frames of an animation (some minutes of playback at 30 frames per second)
+MAX_FRAMES = 20_000
 
 #: colours of the scene (hex RGB)
 COLORS = {
@@ -85,10 +89,10 @@ class DeltaScene:
         half_width: float = 0.025,
         show_tcp: bool = True,
     ) -> None:
-        self.vis = vis
-        self.robot = robot
+        self.vis = _visualizer(vis)
+        self.robot = instance(robot, "robot", DeltaRobot, "a DeltaRobot")
         self.prefix = prefix
-        self.half_width = float(half_width)
+        self.half_width = positive(half_width, "half_width")
         self.root = vis[prefix]
         self._build(show_tcp)
         self.set_pose(theta)
@@ -150,12 +154,21 @@ def set_pose(vis: Any, robot: DeltaRobot, theta, prefix: str = "delta", half_wid
 
     Sends one ``set_transform`` per moving link, with the matrices of :func:`link_transforms`.
     """
-    node = vis[prefix]
+    node = _visualizer(vis)[prefix]
     for name, mat in link_transforms(robot, theta, half_width).items():
         node[name].set_transform(mat)
 
 
 # ====================================================================== view, obstacles, paths
+def _visualizer(vis: Any) -> Any:
+    """``vis`` if it is a meshcat visualizer (anything indexable by a path: a Visualizer, an animation frame)."""
+    if isinstance(vis, (str, bytes)) or not callable(getattr(vis, "__getitem__", None)):
+        raise TypeError(
+            f"vis must be a meshcat Visualizer (Scene.new().vis or live_viewer()), got {type(vis).__name__}"
+        )
+    return vis
+
+
 def _view_centre_z(robot: DeltaRobot) -> float:
     zmin = float(np.asarray(robot.workspace, dtype=float)[2, 0])
     return 0.5 * zmin
@@ -182,6 +195,9 @@ def configure_view(
     grid : bool
         Show the floor grid (5 cm cells).
     """
+    _visualizer(vis)
+    if camera is not None:
+        camera = point(camera, "camera", 3)
     zc = _view_centre_z(robot)
     vis["/meshcat"].set_transform(_homogeneous(np.eye(3), [0.0, 0.0, -zc]))
     if grid:
@@ -228,6 +244,8 @@ def draw_obstacles(
     color, opacity
         Material of the prisms.
     """
+    _visualizer(vis)
+    z, height = number(z, "z"), positive(height, "height")
     material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1)
     for k, obs in enumerate(obstacles):
         node = vis[name][str(k)]
@@ -244,18 +262,16 @@ def draw_obstacles(
             node.set_transform(_homogeneous(np.eye(3), centre))
         else:
             c = _xy(obs, "center")
-            node.set_object(g.Cylinder(height, float(obs.radius)), material)
+            node.set_object(g.Cylinder(height, _radius(obs)), material)
             node.set_transform(_homogeneous(_ROT_X90, [c[0], c[1], z]))
 
 
 def _points3(points, z: float | None) -> np.ndarray:
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
-        raise ValueError(f"points must have shape (k, 2) or (k, 3), got {pts.shape}")
+    pts = _path_points(points)
     if pts.shape[1] == 2:
         if z is None:
             raise ValueError("2-D points need the plane height z")
-        pts = np.column_stack([pts, np.full(len(pts), float(z))])
+        pts = np.column_stack([pts, np.full(len(pts), number(z, "z"))])
     return pts
 
 
@@ -320,6 +336,7 @@ def draw_path(
         Tube radius in m.
     """
     pts = _points3(points, z)
+    _visualizer(vis)
     if radius:
         verts, faces = _tube(pts, float(radius))
         vis[name].set_object(g.TriangularMeshGeometry(verts, faces), g.MeshLambertMaterial(color=color))
@@ -332,6 +349,8 @@ def draw_points(
 ) -> None:
     """Draw points (e.g. PRM nodes or via points) as a point cloud of world-size ``size`` m."""
     pts = _points3(points, z)
+    _visualizer(vis)
+    size = positive(size, "size")
     rgb = np.array([(color >> 16) & 255, (color >> 8) & 255, color & 255], dtype=np.float32) / 255
     colors = np.repeat(rgb[:, None], len(pts), axis=1)
     vis[name].set_object(g.PointsGeometry(pts.T.astype(np.float32), color=colors), g.PointsMaterial(size=size))
@@ -471,15 +490,20 @@ def animate(
     >>> sc.n_frames, round(sc.duration, 12)
     (7, 0.2)
     """
-    tt = np.asarray(t, dtype=float).ravel()
-    th = np.asarray(theta, dtype=float)
+    tt = reals(t, "t").ravel()
+    th = reals(theta, "theta")
     if th.ndim != 2 or th.shape[1] != 3 or th.shape[0] != tt.size:
         raise ValueError(f"theta must have shape ({tt.size}, 3), got {th.shape}")
     if tt.size < 2 or np.any(np.diff(tt) <= 0):
         raise ValueError("t must hold at least two strictly increasing times")
-    if not (fps > 0 and slowdown > 0 and hold >= 0):
-        raise ValueError("fps and slowdown must be positive, hold non-negative")
+    positive(fps, "fps"), positive(slowdown, "slowdown"), nonnegative(hold, "hold")  # as given: an int fps stays one
     play = (tt[-1] - tt[0]) * slowdown  # s of playback
+    work(
+        (play + hold) * fps,
+        "the number of frames, (duration x slowdown + hold) x fps,",
+        MAX_FRAMES,
+        "take fewer frames per second or a shorter slow motion",
+    )
     n_move = max(2, int(round(play * fps)) + 1)
     n_hold = int(round(hold * fps))
     tau = np.minimum(tt[0] + np.arange(n_move) / fps / slowdown, tt[-1])
