@@ -29,6 +29,7 @@ ValueError: tau_max must be positive and finite: one number or exactly 3, got [1
 
 from __future__ import annotations
 
+import keyword
 import math
 import numbers
 from collections.abc import Callable, Mapping, Sequence
@@ -54,6 +55,7 @@ __all__ = [
     "flag",
     "instance",
     "function",
+    "identifier",
     "mapping",
     "seed",
 ]
@@ -357,6 +359,22 @@ def function(value: Any, name: str, signature: str = "") -> Callable:
     return value
 
 
+def identifier(value: Any, name: str, prefix: str = "") -> str:
+    """A Python name (letters, digits and ``_``, not a keyword) that begins with ``prefix``: a name that goes
+    into generated code, or that a pattern reads back.
+
+    >>> identifier("check ik", "check", "check_")
+    Traceback (most recent call last):
+    ...
+    ValueError: check must be a Python name beginning with 'check_', got 'check ik'
+    """
+    ok = isinstance(value, str) and value.isidentifier() and not keyword.iskeyword(value)
+    if not (ok and value.startswith(prefix)):
+        what = f"a Python name beginning with {prefix!r}" if prefix else "a Python name"
+        raise ValueError(f"{name} must be {what}, got {shown(value)}")
+    return value
+
+
 def mapping(value: Any, name: str) -> dict:
     """A mapping (a dict of options) as a new dict; None as an empty one."""
     if value is None:
@@ -366,20 +384,32 @@ def mapping(value: Any, name: str) -> dict:
     return dict(value)
 
 
-def seed(value: Any, name: str = "seed") -> Any:
+def seed(value: Any, name: str = "seed", integer: bool = False) -> Any:
     """A seed of ``numpy.random.default_rng``: None, an integer >= 0 (a float that is one), or a Generator.
+
+    With ``integer=True`` only an integer (or a float that is one) from 0 to below 2**62: a seed that offsets
+    are added to (the exercises' checks draw their cases from ``seed + k``).
 
     >>> seed(-1)
     Traceback (most recent call last):
     ...
-    ValueError: seed must be None, an integer >= 0 or a numpy Generator, got -1
+    ValueError: seed must be None, a non-negative integer or a numpy Generator, got -1
+    >>> seed(None, integer=True)
+    Traceback (most recent call last):
+    ...
+    ValueError: seed must be a non-negative integer (below 2**62), got None
     """
-    if value is None or isinstance(value, (np.random.Generator, np.random.SeedSequence, np.random.BitGenerator)):
+    generators = (np.random.Generator, np.random.SeedSequence, np.random.BitGenerator)
+    if not integer and (value is None or isinstance(value, generators)):
         return value
-    if isinstance(value, (list, tuple)) and value and all(_whole(v) for v in value):
+    if not integer and isinstance(value, (list, tuple)) and value and all(_whole(v) for v in value):
         return [int(v) for v in value]
-    if not _whole(value):
-        raise ValueError(f"{name} must be None, an integer >= 0 or a numpy Generator, got {shown(value)}")
+    if not _whole(value) or (integer and not int(value) < 2**62):
+        if integer:
+            allowed = "a non-negative integer (below 2**62)"
+        else:
+            allowed = "None, a non-negative integer or a numpy Generator"
+        raise ValueError(f"{name} must be {allowed}, got {shown(value)}")
     return int(value)
 
 

@@ -47,7 +47,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ._checks import array, count, instance, limits, reals, work
+from ._checks import array, count, function, instance, limits, reals, work
 from .dynamics import coriolis_matrix, gravity_vector, mass_matrix
 from .paths import CartesianPath, JointPath
 from .robot import DeltaRobot
@@ -165,6 +165,9 @@ def coefficients_from_inverse_dynamics(dynamics, q, dq, ddq) -> tuple[np.ndarray
     >>> all(bool(np.allclose(a, b, rtol=1e-12, atol=1e-12)) for a, b in zip(exact, generic))
     True
     """
+    function(getattr(dynamics, "inverse_dynamics", None), "dynamics.inverse_dynamics", "(theta, dtheta, ddtheta)")
+    q = array(q, "q", (None, 3), 1, "nodes")
+    dq, ddq = array(dq, "dq", q.shape), array(ddq, "ddq", q.shape)
     zero = np.zeros_like(q)
     g = dynamics.inverse_dynamics(q, zero, zero)
     m = dynamics.inverse_dynamics(q, zero, dq) - g
@@ -403,10 +406,8 @@ class PathDynamics:
         """The dynamics from the joint path's values ``f, f', f''`` at the nodes and ``limits = (tau_min, tau_max)``."""
         if dynamics is None:
             coefficients = path_coefficients(robot, q, dq, ddq)
-        elif callable(getattr(dynamics, "inverse_dynamics", None)):
-            coefficients = coefficients_from_inverse_dynamics(dynamics, q, dq, ddq)
         else:
-            raise TypeError(f"dynamics must have a method inverse_dynamics, got {type(dynamics).__name__}")
+            coefficients = coefficients_from_inverse_dynamics(dynamics, q, dq, ddq)
         pd = cls(s, q, dq, ddq, *coefficients, *limits, path=path, robot=robot, dynamics=dynamics)
         if hold:
             pd.check_holding()

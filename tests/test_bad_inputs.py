@@ -16,9 +16,12 @@ from __future__ import annotations
 import importlib
 import inspect
 import math
+import os
 import pkgutil
 import subprocess
 import sys
+import tempfile
+import time
 from dataclasses import dataclass
 from functools import cache
 from types import SimpleNamespace
@@ -32,10 +35,13 @@ matplotlib.use("Agg")
 
 import deltacourse as dc  # noqa: E402
 from deltacourse import control, dmoc, dynamics, examples, explorer, kinematics, nlp, path_dynamics, paths, timing, viz  # noqa: E402  # noqa: E402
+from deltacourse import exercises as ex  # noqa: E402
+from deltacourse import physics as ph  # noqa: E402
 from deltacourse import planning as pl  # noqa: E402
 from deltacourse import reproduce as rp  # noqa: E402
 from deltacourse import sppto as sp  # noqa: E402
 from deltacourse import trajectory as tr  # noqa: E402
+from deltacourse.grade import cells, course, tamper, verify, wire  # noqa: E402
 from deltacourse.planning.trees import Tree  # noqa: E402
 from deltacourse.reproduce.report import writable_folder  # noqa: E402
 from deltacourse.trajectory import dynprog, result  # noqa: E402
@@ -107,6 +113,47 @@ def static_study():
     return explorer.explorer(lambda a: print(a), a=explorer.slider("a", [1.0, 2.0]), static=True)
 
 
+@cache
+def still() -> control.Reference:
+    return control.still_reference([0.3, 0.3, 0.3], 0.01)
+
+
+@cache
+def no_course() -> str:
+    """A folder without ``nbgrader_config.py`` (removed when the tests end)."""
+    folder = tempfile.TemporaryDirectory(prefix="no-course-")
+    no_course.keep = folder
+    return folder.name
+
+
+def _send(message) -> None:
+    """``wire.send`` into a pipe of its own (never onto a descriptor the test runner uses)."""
+    read, write = os.pipe()
+    try:
+        wire.send(write, message)
+    finally:
+        os.close(read), os.close(write)
+
+
+def _receive(data: bytes):
+    """What a ``wire.Receiver`` reads from a pipe that holds ``data`` (and then ends)."""
+    read, write = os.pipe()
+    try:
+        os.write(write, data)
+        os.close(write)
+        return wire.Receiver(read).next(time.monotonic() + 5.0)
+    finally:
+        os.close(read)
+
+
+def _nested(depth: int) -> list:
+    """A list in a list ... ``depth`` deep."""
+    value = [0]
+    for _ in range(depth - 1):
+        value = [value]
+    return value
+
+
 def _figure_axes():
     from matplotlib.figure import Figure
 
@@ -159,7 +206,7 @@ ROBOT = [
         dc.DeltaRobot.sample_workspace,
         lambda: R.sample_workspace(5, seed=-1),
         V,
-        "seed must be None, an integer",
+        "seed must be None, a non-negative integer",
         "seed",
     ),
     C(
@@ -353,6 +400,21 @@ PATH_DYNAMICS = [
         V,
         "s and sdot must have one length",
     ),
+    C(
+        path_dynamics.coefficients_from_inverse_dynamics,
+        lambda: path_dynamics.coefficients_from_inverse_dynamics(object(), np.zeros((2, 3)), ZERO3, ZERO3),
+        T,
+        r"dynamics.inverse_dynamics must be a function \(theta, dtheta, ddtheta\), got None",
+    ),
+    C(
+        path_dynamics.coefficients_from_inverse_dynamics,
+        lambda: path_dynamics.coefficients_from_inverse_dynamics(
+            R, np.zeros((2, 3)), np.zeros((3, 3)), np.zeros((2, 3))
+        ),
+        V,
+        r"dq must have shape \(2, 3\), got shape \(3, 3\)",
+        "shapes",
+    ),
     C(path_dynamics.time_from_nodes, lambda: path_dynamics.time_from_nodes([0.0], [0.0]), V, "s needs at least 2"),
     C(
         path_dynamics.path_dynamics,
@@ -504,7 +566,13 @@ PLANNING = [
     ),
     C(pl.smooth_path, lambda: pl.smooth_path([S2, G2], [SQ], filter_passes=1.5), V, "filter_passes must be an integer"),
     C(pl.build_roadmap, lambda: pl.build_roadmap([SQ], B2, n_nodes=10**7), V, "n_nodes must be an integer from 1 to"),
-    C(pl.build_roadmap, lambda: pl.build_roadmap([SQ], B2, seed="abc"), V, "seed must be None, an integer", "seed"),
+    C(
+        pl.build_roadmap,
+        lambda: pl.build_roadmap([SQ], B2, seed="abc"),
+        V,
+        "seed must be None, a non-negative integer",
+        "seed",
+    ),
     C(pl.prm, lambda: pl.prm(S2, G2, [SQ], B2, n_nodes=2.7), V, "n_nodes must be an integer from 1 to 100000"),
     C(
         pl.prm,
@@ -636,6 +704,15 @@ TRAJECTORY = [
         "tau_max must be positive",
         "tau_max",
     ),
+    C(tr.time_optimal, lambda: tr.time_optimal(R, line(), n=10**7), V, "n must be an integer from 1 to 10000"),
+    C(
+        tr.time_optimal,
+        lambda: tr.time_optimal(R, line(), 20, tol=1.5),
+        V,
+        r"tol must be a finite number in \(0, 1\), got 1.5",
+        "tol",
+    ),
+    C(tr.time_optimal, lambda: tr.time_optimal("D4", line(), 20), T, "robot must be a DeltaRobot", "robot"),
     C(
         tr.evaluate_dense,
         lambda: tr.evaluate_dense(R, line(), traj(), per_interval=10**4),
@@ -666,6 +743,25 @@ TRAJECTORY = [
         "s and sdot must have one length",
     ),
     C(result.refuted, lambda: result.refuted("traj", "why"), T, "traj must be a Trajectory"),
+    C(
+        result.grid_dynamics,
+        lambda: result.grid_dynamics(R, line(), 1, None, "time_optimal"),
+        V,
+        "time_optimal needs n >= 2 intervals",
+    ),
+    C(
+        result.grid_dynamics,
+        lambda: result.grid_dynamics(R, line(), 2.5, None, "time_optimal"),
+        V,
+        "n must be an integer from 1 to 100000, got 2.5",
+        "n = 2.5",
+    ),
+    C(
+        result.peak_points_per_interval,
+        lambda: result.peak_points_per_interval(0),
+        V,
+        "n must be an integer >= 1, got 0",
+    ),
     C(result.check_count, lambda: result.check_count("3", "n", 1), V, "n must be an integer >= 1, got '3'"),
 ]
 
@@ -914,6 +1010,13 @@ CONTROL = [
         V,
         r"kp must have shape \(3, 3\)",
     ),
+    C(
+        control.pd_feedforward,
+        lambda: control.pd_feedforward(R, ZERO3, ZERO3, (ZERO3, ZERO3, [0, NAN, 0]), np.eye(3), np.eye(3)),
+        V,
+        "ddtheta_ref contains non-finite values",
+    ),
+    C(control.law_function, lambda: control.law_function("pid"), V, r"law must be one of \('computed-torque'"),
     C(control.saturate, lambda: control.saturate([40.0, 0.0], 35.2), V, r"tau must have shape \(3,\) or \(m, 3\)"),
     C(
         control.saturation_share,
@@ -928,6 +1031,146 @@ CONTROL = [
     C(examples.path2, lambda: examples.path2(dc.DeltaRobot(la=0.05, lb=0.1)), dc.UnreachableError, "out of reach"),
     C(examples.thesis_table, lambda: examples.thesis_table("table_9"), KeyError, "no table 'table_9'"),
     C(timing.best_of, lambda: timing.best_of(lambda: 1, repeat=0), V, "repeat must be an integer from 1 to 1000"),
+]
+
+# ---------------------------------------------------------------------------------------------- the physics engine
+FOREARMS = r"forearms must be one of \('lumped', 'rods'\)"
+COMPILED = "c must be a Compiled model"
+
+PHYSICS = [
+    C(ph.EngineSettings, lambda: ph.EngineSettings(timestep=-1e-4), V, "timestep must be a positive finite number"),
+    C(ph.EngineSettings, lambda: ph.EngineSettings(integrator="Verlet"), V, "integrator must be one of", "integrator"),
+    C(
+        ph.EngineSettings,
+        lambda: ph.EngineSettings(impedance=1.0),
+        V,
+        r"impedance must be a finite number in \(0, 1\), got 1.0",
+        "impedance",
+    ),
+    C(ph.EngineSettings, lambda: ph.EngineSettings(diagexact="no"), V, "diagexact must be True or False", "flag"),
+    C(ph.mjcf, lambda: ph.mjcf(R, "massless"), V, FOREARMS),
+    C(ph.mjcf, lambda: ph.mjcf(None), T, "robot must be a DeltaRobot, got None", "robot"),
+    C(ph.mjcf, lambda: ph.mjcf(R, settings="fast"), T, "settings must be an EngineSettings or None", "settings"),
+    C(ph.compiled, lambda: ph.compiled(R, ["rods"]), V, FOREARMS, "unhashable"),
+    C(ph.compiled, lambda: ph.compiled("D4"), T, "robot must be a DeltaRobot, got a str", "robot"),
+    C(ph.assemble, lambda: ph.assemble(R, [0.0, NAN, 0.0]), V, "theta contains non-finite values"),
+    C(ph.assemble, lambda: ph.assemble(None, ZERO3), T, "robot must be a DeltaRobot", "robot"),
+    C(ph.forearm_inertia, lambda: ph.forearm_inertia(R, "massless"), V, FOREARMS),
+    C(ph.closure_jacobian, lambda: ph.closure_jacobian("c"), T, COMPILED),
+    C(
+        ph.closure_jacobian,
+        lambda: ph.closure_jacobian(ph.compiled(R), derivative="yes"),
+        V,
+        "derivative must be True or False",
+        "derivative",
+    ),
+    C(
+        ph.admissible_velocities,
+        lambda: ph.admissible_velocities(ph.compiled(R), np.zeros((9, 3))),
+        V,
+        r"phi must have shape \(9, 12\)",
+    ),
+    C(ph.closure_residual, lambda: ph.closure_residual(None), T, COMPILED),
+    C(ph.reduced_dynamics, lambda: ph.reduced_dynamics(R, ZERO3, ZERO3, forearms="massless"), V, FOREARMS),
+    C(ph.inverse_dynamics, lambda: ph.inverse_dynamics(R, ZERO3, ZERO3, [0, 0]), V, r"ddtheta must have shape"),
+    C(ph.inverse_dynamics, lambda: ph.inverse_dynamics(None, ZERO3, ZERO3, ZERO3), T, "robot must be a", "robot"),
+    C(ph.forward_dynamics, lambda: ph.forward_dynamics(R, ZERO3, ZERO3, [NAN, 0, 0]), V, "tau contains non-finite"),
+    C(
+        ph.engine_forward_dynamics,
+        lambda: ph.engine_forward_dynamics(R, ZERO3, ZERO3, ZERO3, settings=[1e-4]),
+        T,
+        "settings must be an EngineSettings or None, got a list",
+    ),
+    C(ph.MultibodyModel, lambda: ph.MultibodyModel(R, "massless"), V, FOREARMS),
+    C(ph.MultibodyModel, lambda: ph.MultibodyModel("D4"), T, "robot must be a DeltaRobot, got a str", "robot"),
+    C(ph.path_dynamics, lambda: ph.path_dynamics(R, line(), [0.0], forearms="massless"), V, FOREARMS),
+    C(ph.Controller, lambda: ph.Controller("pid"), V, "law must be one of"),
+    C(ph.Controller, lambda: ph.Controller(model="D4"), T, "model must be a DeltaRobot or a MultibodyModel", "model"),
+    C(ph.simulate, lambda: ph.simulate(R, still(), forearms="massless"), V, FOREARMS),
+    C(ph.simulate, lambda: ph.simulate(R, still(), theta0=[0, NAN, 0]), V, "theta0 contains non-finite", "theta0"),
+    C(ph.simulate, lambda: ph.simulate(R, still(), controller=3), T, "controller must be a Controller", "controller"),
+    C(ph.simulate, lambda: ph.simulate(None, still()), T, "robot must be a DeltaRobot, got None", "robot"),
+    C(ph.replay, lambda: ph.replay(R, "run"), T, r"run must be a Tracking \(what simulate returns\), got a str"),
+]
+
+# ---------------------------------------------------------------------------------------------- grading a class
+SEED62 = r"seed must be a non-negative integer \(below 2\*\*62\)"
+
+GRADING = [
+    C(
+        cells.test_cell_source,
+        lambda: cells.test_cell_source("ik", "ik", 1, 10),
+        V,
+        "check must be a Python name begin",
+    ),
+    C(
+        cells.test_cell_source,
+        lambda: cells.test_cell_source("check_ik", 'ik"); import os; ("', 1, 10),
+        V,
+        "function must be a Python name",
+        "code in the name",
+    ),
+    C(cells.test_cell_source, lambda: cells.test_cell_source("check_ik", "ik", -1, 10), V, SEED62, "seed"),
+    C(cells.test_cell_source, lambda: cells.test_cell_source("check_ik", "ik", 1, 0), V, "points must be a positive"),
+    C(cells.read_test_cell, lambda: cells.read_test_cell(None), T, "source must be a cell's source"),
+    C(cells.plan, lambda: cells.plan("release", {}), T, "release must be a notebook as JSON"),
+    C(cells.grade_id, lambda: cells.grade_id("cell"), T, "cell must be a notebook's cell as JSON"),
+    C(cells.is_answer, lambda: cells.is_answer(None), T, "cell must be a notebook's cell as JSON"),
+    C(cells.is_test, lambda: cells.is_test([]), T, "cell must be a notebook's cell as JSON"),
+    C(
+        course.grade,
+        lambda: course.grade(no_course(), "ch2"),
+        V,
+        r"is not an nbgrader course folder \(no nbgrader_config.py\)",
+    ),
+    C(course.grade, lambda: course.grade(no_course(), "../ch2"), V, "assignment must be an assignment's name", "name"),
+    C(
+        course.grade,
+        lambda: course.grade(no_course(), "ch2", jobs=0),
+        V,
+        "jobs must be an integer from 1 to 64",
+        "jobs",
+    ),
+    C(course.grade, lambda: course.grade(no_course(), "ch2", limits=5), T, "limits must be a deltacourse", "limits"),
+    C(course.grade, lambda: course.grade(no_course(), "ch2", progress="no"), V, "progress must be True or", "flag"),
+    C(course.grade, lambda: course.grade(no_course(), "ch2", students="ann"), T, "students must be a list", "str"),
+    C(course.grade, lambda: course.grade(None, "ch2"), T, "course_dir must be a folder's path", "None"),
+    C(tamper.findings, lambda: tamper.findings("exec('1')"), T, "cells must be a list of the cells' sources"),
+    C(tamper.findings, lambda: tamper.findings(["x = 1"], ["1", "2"]), V, "labels must name every cell", "labels"),
+    C(verify.Limits, lambda: verify.Limits(time_limit=0), V, r"time_limit \(seconds\) must be a finite number in"),
+    C(verify.Limits, lambda: verify.Limits(memory=2**20), V, r"memory \(bytes\) must be an integer from", "memory"),
+    C(verify.Worker, lambda: verify.Worker([], [], None), T, "limits must be a deltacourse.grade.verify.Limits"),
+    C(verify.Worker, lambda: verify.Worker(["x = 1"], [], verify.Limits()), T, r"prefix\[0\] must be a", "prefix"),
+    C(verify.hidden_inputs, lambda: verify.hidden_inputs("check_ik", 0), T, r"check must be a function \(fn, seed"),
+    C(verify.hidden_inputs, lambda: verify.hidden_inputs(ex.check_ik, -1), V, SEED62, "seed"),
+    C(
+        verify.verdict,
+        lambda: verify.verdict(ex.check_home_height, 3, {}, "home_height"),
+        T,
+        "outcome must be an Outcome",
+    ),
+    C(verify.reference_names, lambda: verify.reference_names([3]), T, "3 is not a plain Python function"),
+    C(
+        wire.encode,
+        lambda: wire.encode(np.zeros(wire.MAX_NUMBERS + 1)),
+        wire.TooLargeError,
+        "the answer holds more than 1000000 numbers",
+    ),
+    C(wire.encode, lambda: wire.encode(_nested(wire.MAX_DEPTH + 2)), wire.TooLargeError, "nests deeper", "depth"),
+    C(wire.decode, lambda: wire.decode({"t": "bogus"}), wire.WireError, "an unknown kind of value: 'bogus'"),
+    C(
+        wire.decode,
+        lambda: wire.decode({"t": "nd", "dtype": "<f8", "shape": [2], "b64": "AAAA"}),
+        wire.WireError,
+        "an array whose data does not fill its shape",
+        "array",
+    ),
+    C(wire.send, lambda: _send([1, 2]), T, r"message must be a JSON object \(a dict\), got a list"),
+    C(wire.send, lambda: wire.send("fd", {}), V, "fd must be an integer >= 0, got 'fd'", "fd"),
+    C(wire.Receiver, lambda: _receive(b"\x00\x00\x00\x02[]"), wire.WireError, "a message that is not a JSON object"),
+    C(wire.Receiver, lambda: _receive(b"\x00\x00\x00\x03abc"), wire.WireError, "a message that is not JSON", "json"),
+    C(wire.Receiver, lambda: _receive(b"\xff\xff\xff\xff"), wire.WireError, "more than 67108864", "length"),
+    C(wire.Receiver, lambda: wire.Receiver(-1), V, "fd must be an integer >= 0, got -1", "fd"),
 ]
 
 # -------------------------------------------------------------------------------------- explorer, viz, reproduce
@@ -1020,7 +1263,7 @@ REPRODUCE = [
 ]
 
 CASES = ROBOT + KINEMATICS + DYNAMICS + PATHS + PATH_DYNAMICS + PLANNING + TRAJECTORY + DMOC + SPPTO + CONTROL
-CASES += EXPLORER + VIZ + REPRODUCE
+CASES += PHYSICS + GRADING + EXPLORER + VIZ + REPRODUCE
 
 
 @pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
@@ -1086,6 +1329,17 @@ EXEMPT = {
     "deltacourse.trajectory.Trajectory": "the record every timing method returns",
     "deltacourse.viz.RecordingWindow": "takes no arguments",
     "deltacourse.viz.Scene": "built by Scene.new (checked there)",
+    "deltacourse.physics.Compiled": "the record compiled returns (checked there)",
+    "deltacourse.grade.cells.TestCell": "the record read_test_cell returns",
+    "deltacourse.grade.cells.Step": "a record of plan",
+    "deltacourse.grade.cells.Plan": "the record plan returns",
+    "deltacourse.grade.course.Row": "a record of the report grade writes",
+    "deltacourse.grade.course.Report": "the record grade returns",
+    "deltacourse.grade.tamper.Finding": "the record findings returns",
+    "deltacourse.grade.verify.Outcome": "the record Worker.run returns",
+    "deltacourse.grade.wire.Opaque": "a value decode returns (any type name and text, kept as short strings)",
+    "deltacourse.grade.wire.TooLargeError": "an exception class",
+    "deltacourse.grade.wire.WireError": "an exception class",
 }
 
 #: classes whose public methods with arguments need rows (the classes users build or call into)

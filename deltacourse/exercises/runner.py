@@ -34,6 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import flag
+from .._checks import seed as check_seed
 from ..planning import Circle, Rectangle
 from ..robot import DeltaRobot, UnreachableError
 
@@ -364,13 +366,6 @@ def _case_time_limit(seconds: float) -> Iterator[None]:
         signal.signal(signal.SIGALRM, previous)
 
 
-def _seed(seed) -> int:
-    """A check's ``seed``: a non-negative integer (a NumPy integer too)."""
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**62:
-        raise ValueError(f"seed must be a non-negative integer (below 2**62), got {seed!r}")
-    return int(seed)
-
-
 def _checked(check: Callable[..., CheckResult]) -> Callable[..., CheckResult]:
     """Every check's entry: ``seed`` and ``raise_on_failure`` validated before any case is drawn.
 
@@ -383,9 +378,8 @@ def _checked(check: Callable[..., CheckResult]) -> Callable[..., CheckResult]:
 
     @functools.wraps(check)
     def entry(fn, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-        if not isinstance(raise_on_failure, (bool, np.bool_)):
-            raise ValueError(f"raise_on_failure must be True or False, got {raise_on_failure!r}")
-        return check(fn, seed=_seed(seed), raise_on_failure=bool(raise_on_failure))
+        raise_on_failure = flag(raise_on_failure, "raise_on_failure")
+        return check(fn, seed=check_seed(seed, integer=True), raise_on_failure=raise_on_failure)
 
     return entry
 

@@ -30,9 +30,14 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from .._checks import identifier, instance, positive
+from .._checks import seed as check_seed
+
 __all__ = ["TestCell", "Step", "Plan", "test_cell_source", "read_test_cell", "plan", "grade_id", "is_answer", "is_test"]
 
 _IMPORT = re.compile(r"^from deltacourse\.exercises import (check_\w+) as _check$", re.M)
+_CELL = "a notebook's cell as JSON (a dict)"
+_NOTEBOOK = "a notebook as JSON (a dict)"
 _CALL = re.compile(r'^    _graded = _check\(globals\(\)\.get\("(\w+)"\), seed=(\d+)\)$', re.M)
 
 
@@ -53,6 +58,10 @@ def test_cell_source(check: str, function: str, seed: int, points: int) -> str:
     stderr as a failed test. This is the *kernel's* score; ``deltacourse grade`` verifies it in a
     process of its own.
     """
+    identifier(check, "check", "check_")
+    identifier(function, "function")
+    seed = check_seed(seed, integer=True)
+    positive(points, "points")
     return "\n".join(
         [
             f"# Graded: {check} on hidden cases, {points} points in proportion to the cases {function} gets right.",
@@ -76,6 +85,7 @@ def test_cell_source(check: str, function: str, seed: int, points: int) -> str:
 
 def read_test_cell(source: str) -> TestCell | None:
     """The check, function and seed of a test cell written by :func:`test_cell_source` (None: not one)."""
+    instance(source, "source", str, "a cell's source (a str)")
     check, call = _IMPORT.search(source), _CALL.search(source)
     if not check or not call:
         return None
@@ -95,17 +105,20 @@ def _nbgrader(cell) -> dict:
 
 def grade_id(cell) -> str | None:
     """nbgrader's grade id of a cell (None for a cell that nbgrader does not know)."""
+    instance(cell, "cell", dict, _CELL)
     gid = _nbgrader(cell).get("grade_id")
     return gid if isinstance(gid, str) else None
 
 
 def is_answer(cell) -> bool:
     """An answer cell: nbgrader's solution cell of code."""
+    instance(cell, "cell", dict, _CELL)
     return cell.get("cell_type") == "code" and bool(_nbgrader(cell).get("solution"))
 
 
 def is_test(cell) -> bool:
     """A test cell: an nbgrader grade cell of code that is not a solution (its source is nbgrader's)."""
+    instance(cell, "cell", dict, _CELL)
     meta = _nbgrader(cell)
     return cell.get("cell_type") == "code" and bool(meta.get("grade")) and not meta.get("solution")
 
@@ -157,6 +170,8 @@ def plan(release: dict, submission: dict) -> Plan:
     >>> [s.source for s in p.prefix], [(s.source, s.student, s.where) for s in p.rest]
     (['a = 1'], [('b = 3', True, 'cell 2'), ('def f(): return a', True, 'cell 3')])
     """
+    instance(release, "release", dict, _NOTEBOOK)
+    instance(submission, "submission", dict, _NOTEBOOK)
     rcells = [c for c in release.get("cells", []) if c.get("cell_type") == "code"]
     scells = [c for c in submission.get("cells", []) if c.get("cell_type") == "code"]
     by_gid = {grade_id(c): i for i, c in enumerate(rcells) if grade_id(c)}

@@ -44,8 +44,10 @@ from traitlets.config import PyFileConfigLoader
 import deltacourse
 
 from .. import exercises
+from .._checks import count, instance
+from .._checks import flag as check_flag
 from . import cells, tamper
-from .verify import Limits, Outcome, Worker, hidden_inputs, verdict
+from .verify import LIMITS, Limits, Outcome, Worker, hidden_inputs, verdict
 
 __all__ = ["Row", "Report", "grade", "REVIEW"]
 
@@ -385,12 +387,13 @@ def grade(
     progress : bool
         Show progress bars.
     """
-    if not isinstance(jobs, int) or isinstance(jobs, bool) or not 1 <= jobs <= 64:
-        raise ValueError(f"jobs must be an integer from 1 to 64, got {jobs!r}")
-    limits = Limits() if limits is None else limits
-    if not isinstance(limits, Limits):
-        raise ValueError(f"limits must be a deltacourse.grade.verify.Limits, got {limits!r}")
-    coursedir = _course(Path(course_dir), assignment)
+    jobs = count(jobs, "jobs", 1, 64)
+    limits = Limits() if limits is None else instance(limits, "limits", Limits, LIMITS)
+    if students is not None:
+        instance(students, "students", (list, tuple), "a list of the students' ids or None")
+    autograde, force = check_flag(autograde, "autograde"), check_flag(force, "force")
+    progress = check_flag(progress, "progress")
+    coursedir = _course(Path(instance(course_dir, "course_dir", (str, os.PathLike), "a folder's path")), assignment)
     who = _submitted(coursedir, assignment, students)
     autograde_seconds = _autograde(coursedir, assignment, who, jobs, force, progress) if autograde else 0.0
     who = [s for s in who if _autograded(coursedir, assignment, s)]

@@ -31,6 +31,8 @@ from __future__ import annotations
 import ast
 from dataclasses import dataclass
 
+from .._checks import instance
+
 __all__ = ["Finding", "findings"]
 
 #: modules whose objects a submission must not change (the top-level name of the module)
@@ -129,6 +131,11 @@ def findings(cells: list[str], labels: list[str] | None = None) -> list[Finding]
     A cell that does not parse as Python is skipped (it raised a SyntaxError in the kernel too).
     ``labels`` may name the cells (their numbers in the notebook); by default they count from 1.
     """
+    instance(cells, "cells", (list, tuple), "a list of the cells' sources")
+    for k, source in enumerate(cells):
+        instance(source, f"cells[{k}]", str, "a cell's source (a str)")
+    if labels is not None and len(instance(labels, "labels", (list, tuple), "a list or None")) != len(cells):
+        raise ValueError(f"labels must name every cell: {len(cells)} cells, got {len(labels)} labels")
     aliases: dict[str, str] = {}  # a name bound by an import -> the module (or object) it stands for
     out: list[Finding] = []
     for k, source in enumerate(cells, start=1):

@@ -42,11 +42,18 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from .._checks import count, identifier, instance, number
+from .._checks import function as check_function
 from ..exercises import runner
 from . import wire
 from .cells import Step
 
 __all__ = ["Limits", "Outcome", "Worker", "hidden_inputs", "verdict", "reference_names"]
+
+#: what a ``limits`` argument must be, in the messages
+LIMITS = "a deltacourse.grade.verify.Limits"
+#: how an exercise's check is called
+_CHECK = "(fn, seed=...), one of deltacourse.exercises' checks"
 
 
 @dataclass(frozen=True)
@@ -59,11 +66,8 @@ class Limits:
 
     def __post_init__(self):
         for name in ("time_limit", "cell_time_limit"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and 0 < value < 86400):
-                raise ValueError(f"{name} must be a number of seconds between 0 and 86400, got {value!r}")
-        if not (isinstance(self.memory, int) and 2**26 <= self.memory <= 2**40):
-            raise ValueError(f"memory must be a number of bytes between 64 MiB and 1 TiB, got {self.memory!r}")
+            number(getattr(self, name), f"{name} (seconds)", 0.0, 86400.0, low_open=True, high_open=True)
+        object.__setattr__(self, "memory", count(self.memory, "memory (bytes)", 2**26, 2**40))
 
 
 @dataclass
@@ -91,6 +95,7 @@ class Outcome:
 def hidden_inputs(check: Callable, seed: int) -> tuple[list[tuple], tuple]:
     """The inputs of every hidden case of ``check`` at ``seed``, in the order it calls the function, and
     the package's references for the exercise."""
+    check_function(check, "check", _CHECK)
     calls: list[tuple] = []
     references: list = []
     token = runner._OBSERVER.set(references.extend)
@@ -123,6 +128,9 @@ def _exception(kind: str, type_name: str, text: str, reference: str | None = Non
 
 def verdict(check: Callable, seed: int, outcome: Outcome, function: str) -> runner.CheckResult:
     """The check's verdict on the outputs in ``outcome`` (see the module's docstring)."""
+    check_function(check, "check", _CHECK)
+    instance(outcome, "outcome", Outcome, "an Outcome (what Worker.run returns)")
+    identifier(function, "function")
     if outcome.failure:
         inputs, _ = hidden_inputs(check, seed)
         return runner.CheckResult(False, f"Not yet: {outcome.failure[1]}", len(inputs), 0)
@@ -152,6 +160,9 @@ class Worker:
     """
 
     def __init__(self, prefix: Sequence[Step], protected: Sequence[str], limits: Limits):
+        instance(limits, "limits", Limits, LIMITS)
+        for k, step in enumerate(prefix):
+            instance(step, f"prefix[{k}]", Step, "a deltacourse.grade.cells.Step")
         self.prefix, self.protected, self.limits = list(prefix), [os.path.realpath(p) for p in protected], limits
         self.proc: subprocess.Popen | None = None
         self.prefix_errors: list[dict] = []

@@ -40,6 +40,8 @@ from typing import Any
 
 import numpy as np
 
+from .._checks import count, instance
+
 __all__ = ["encode", "decode", "Opaque", "TooLargeError", "WireError", "send", "Receiver"]
 
 #: the largest answer, in numbers (the checks' answers have at most a few hundred)
@@ -242,6 +244,8 @@ def _decode_array(d: dict, budget: list[int]) -> Any:
 # ====================================================================== messages
 def send(fd: int, message: dict) -> None:
     """Write ``message`` (a JSON object) to the file descriptor ``fd`` as one frame."""
+    fd = count(fd, "fd")
+    instance(message, "message", dict, "a JSON object (a dict)")
     body = json.dumps(message, allow_nan=False, separators=(",", ":")).encode()
     if len(body) > MAX_MESSAGE:
         raise TooLargeError(f"a message of {len(body)} bytes")
@@ -258,7 +262,7 @@ class Receiver:
     """
 
     def __init__(self, fd: int):
-        self.fd = fd
+        self.fd = count(fd, "fd")
         self._buffer = bytearray()
 
     def next(self, deadline: float) -> dict | None:

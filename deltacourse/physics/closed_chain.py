@@ -32,10 +32,14 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from .._checks import array, flag, instance
 from ..kinematics import _as_batch
 from ..path_dynamics import PathDynamics
 from ..robot import DeltaRobot
-from .model import Compiled, EngineSettings, _check_forearms, assemble, compiled
+from .model import Compiled, EngineSettings, _model_arguments, assemble, compiled
+
+#: what the functions that read MuJoCo's data take
+_COMPILED = "a Compiled model (deltacourse.physics.compiled)"
 
 __all__ = [
     "closure_jacobian",
@@ -68,6 +72,7 @@ def closure_residual(c: Compiled) -> np.ndarray:
 
     Needs the sites' positions (``mj_kinematics`` or any later stage of MuJoCo's pipeline).
     """
+    instance(c, "c", Compiled, _COMPILED)
     return c.data.site_xpos[c.rod_end] - c.data.site_xpos[c.plate_joint]
 
 
@@ -78,6 +83,8 @@ def closure_jacobian(c: Compiled, derivative: bool = False) -> np.ndarray:
     their two bodies (``mj_jac``; ``mj_jacDot`` for the derivative, which needs the velocities' stage,
     ``mj_comVel``).
     """
+    instance(c, "c", Compiled, _COMPILED)
+    derivative = flag(derivative, "derivative")
     m, d = c.model, c.data
     jac = mujoco.mj_jacDot if derivative else mujoco.mj_jac
     out, a, b = np.zeros((9, m.nv)), np.zeros((3, m.nv)), np.zeros((3, m.nv))
@@ -94,7 +101,8 @@ def admissible_velocities(c: Compiled, phi: np.ndarray | None = None) -> np.ndar
 
     At the data's positions (after ``mj_kinematics`` and ``mj_comPos``); ``phi`` is ``Phi_q`` if already known.
     """
-    phi = closure_jacobian(c) if phi is None else phi
+    instance(c, "c", Compiled, _COMPILED)
+    phi = closure_jacobian(c) if phi is None else array(phi, "phi", (9, c.model.nv))
     g = np.zeros((c.model.nv, 3))
     g[c.motor] = np.eye(3)
     g[c.passive] = -np.linalg.solve(phi[:, c.passive], phi[:, c.motor])
@@ -146,8 +154,9 @@ def reduced_dynamics(robot: DeltaRobot, theta, dtheta, forearms: str = "lumped")
     >>> bool(np.allclose(M_r, dynamics.mass_matrix(robot, th), rtol=1e-12, atol=1e-15))
     True
     """
+    _model_arguments(robot, forearms, None)
     th, dth, _, single = _states(theta, dtheta)
-    c = compiled(robot, _check_forearms(forearms))
+    c = compiled(robot, forearms)
     q = assemble(robot, th)
     out = [_reduce(c, qk, vk) for qk, vk in zip(q, dth)]
     mass, h = np.array([o[0] for o in out]), np.array([o[1] for o in out])
@@ -178,6 +187,7 @@ def inverse_dynamics(robot: DeltaRobot, theta, dtheta, ddtheta, forearms: str = 
     >>> bool(np.max(np.abs(lumped - robot.inverse_dynamics(th, dth, ddth))) < 1e-12)
     True
     """
+    _model_arguments(robot, forearms, None)
     th, dth, ddth, single = _states(theta, dtheta, ddtheta)
     mass, h = reduced_dynamics(robot, th, dth, forearms)
     tau = np.einsum("nij,nj->ni", mass, ddth) + h
@@ -196,6 +206,7 @@ def forward_dynamics(robot: DeltaRobot, theta, dtheta, tau, forearms: str = "lum
     >>> bool(np.allclose(inverse_dynamics(robot, th, dth, ddth, forearms="rods"), [5.0, -3.0, 1.0]))
     True
     """
+    _model_arguments(robot, forearms, None)
     th, dth, tq, single = _states(theta, dtheta, tau, "tau")
     mass, h = reduced_dynamics(robot, th, dth, forearms)
     out = np.linalg.solve(mass, (tq - h)[..., None])[..., 0]
@@ -221,8 +232,9 @@ def engine_forward_dynamics(
     >>> bool(np.max(np.abs(soft - exact)) < 1e-2 * np.max(np.abs(exact)))
     True
     """
+    _model_arguments(robot, forearms, settings)
     th, dth, tq, single = _states(theta, dtheta, tau, "tau")
-    c = compiled(robot, _check_forearms(forearms), settings)
+    c = compiled(robot, forearms, settings)
     q = assemble(robot, th)
     out = np.empty_like(th)
     for k in range(len(th)):
@@ -264,9 +276,7 @@ class MultibodyModel:
     forearms: str = "rods"
 
     def __post_init__(self) -> None:
-        if not isinstance(self.robot, DeltaRobot):
-            raise TypeError(f"robot must be a DeltaRobot, got {type(self.robot).__name__}")
-        _check_forearms(self.forearms)
+        _model_arguments(self.robot, self.forearms, None)
 
     @property
     def tau_max(self) -> float:

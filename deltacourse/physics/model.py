@@ -42,6 +42,7 @@ import casadi as ca
 import mujoco
 import numpy as np
 
+from .._checks import flag, instance, number, option, positive
 from ..control import _Evaluator
 from ..kinematics import _E, PHI, _as_batch, fk_symbolic
 from ..robot import DeltaRobot, UnreachableError
@@ -98,19 +99,18 @@ class EngineSettings:
 
     def __post_init__(self) -> None:
         for name in ("timestep", "timeconst", "dampratio"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a positive number, got {v!r}")
-        if not 0.0 < self.impedance < 1.0:
-            raise ValueError(f"impedance must lie strictly between 0 and 1, got {self.impedance!r}")
-        if self.integrator not in ("Euler", "RK4", "implicit", "implicitfast"):
-            raise ValueError(f"integrator must be Euler, RK4, implicit or implicitfast, got {self.integrator!r}")
+            positive(getattr(self, name), name)
+        number(self.impedance, "impedance", 0.0, 1.0, low_open=True, high_open=True)
+        option(self.integrator, "integrator", ("Euler", "RK4", "implicit", "implicitfast"))
+        flag(self.diagexact, "diagexact")
 
 
-def _check_forearms(forearms: str) -> str:
-    if forearms not in FOREARMS:
-        raise ValueError(f"forearms must be one of {FOREARMS}, got {forearms!r}")
-    return forearms
+def _model_arguments(robot: DeltaRobot, forearms: str, settings: EngineSettings | None) -> None:
+    """The arguments that choose a model: a DeltaRobot, one of :data:`FOREARMS`, EngineSettings or None."""
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
+    option(forearms, "forearms", FOREARMS)
+    if settings is not None:
+        instance(settings, "settings", EngineSettings, "an EngineSettings or None")
 
 
 def forearm_inertia(robot: DeltaRobot, forearms: str) -> tuple[float, float, float]:
@@ -125,8 +125,9 @@ def forearm_inertia(robot: DeltaRobot, forearms: str) -> tuple[float, float, flo
     >>> [round(v, 6) for v in forearm_inertia(DeltaRobot(), "rods")]
     [0.248, 0.2, 0.003307]
     """
+    _model_arguments(robot, forearms, None)
     m = 2 * robot.mb
-    if _check_forearms(forearms) == "lumped":
+    if forearms == "lumped":
         return m, (1 - robot.r) * robot.lb, m * robot.r * (1 - robot.r) * robot.lb**2
     return m, robot.lb / 2, m * robot.lb**2 / 12
 
@@ -172,6 +173,7 @@ def mjcf(robot: DeltaRobot, forearms: str = "lumped", settings: EngineSettings |
     >>> text.count("<connect"), text.count('type="hinge"'), text.count('type="slide"')
     (3, 9, 3)
     """
+    _model_arguments(robot, forearms, settings)
     settings = EngineSettings() if settings is None else settings
     m_f, c_f, i_f = forearm_inertia(robot, forearms)
     la, lb = robot.la, robot.lb
@@ -257,7 +259,6 @@ class Compiled:
     plate: int
 
 
-@lru_cache(maxsize=16)
 def compiled(robot: DeltaRobot, forearms: str = "lumped", settings: EngineSettings | None = None) -> Compiled:
     """The model of :func:`mjcf` compiled by MuJoCo, once per robot, mass distribution and settings.
 
@@ -267,6 +268,12 @@ def compiled(robot: DeltaRobot, forearms: str = "lumped", settings: EngineSettin
     >>> c.model.nq, c.model.nv, c.model.neq, c.motor.tolist()
     (12, 12, 3, [0, 3, 6])
     """
+    _model_arguments(robot, forearms, settings)
+    return _compiled(robot, forearms, settings)
+
+
+@lru_cache(maxsize=16)
+def _compiled(robot: DeltaRobot, forearms: str, settings: EngineSettings | None) -> Compiled:
     settings = EngineSettings() if settings is None else settings
     model = mujoco.MjModel.from_xml_string(mjcf(robot, forearms, settings))
 
@@ -340,6 +347,7 @@ def assemble(robot: DeltaRobot, theta) -> np.ndarray:
     >>> bool(np.allclose(assemble(DeltaRobot(), [0.0, 0.0, 0.0]), 0.0, atol=1e-15))
     True
     """
+    instance(robot, "robot", DeltaRobot, "a DeltaRobot")
     th, single = _as_batch(theta, "theta")
     function, one = _assembly(robot)
     if len(th) == 1:

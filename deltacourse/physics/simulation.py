@@ -22,7 +22,9 @@ import casadi as ca
 import mujoco
 import numpy as np
 
+from .._checks import instance, point
 from ..control import (
+    _ANGLES,
     LAWS,
     Reference,
     Tracking,
@@ -40,7 +42,7 @@ from ..robot import DeltaRobot
 from ..trajectory import Trajectory
 from ..viz import animate
 from .closed_chain import MultibodyModel, admissible_velocities, closure_residual
-from .model import Compiled, EngineSettings, _check_forearms, assemble, compiled
+from .model import Compiled, EngineSettings, _model_arguments, assemble, compiled
 
 __all__ = ["Controller", "simulate", "replay"]
 
@@ -77,8 +79,8 @@ class Controller:
         law_function(self.law)
         zero_ok = self.law == "pd-feedforward"
         _gain_matrix(self.kp, "kp", zero_ok), _gain_matrix(self.kd, "kd", zero_ok)
-        if self.model is not None and not isinstance(self.model, (DeltaRobot, MultibodyModel)):
-            raise TypeError(f"model must be a DeltaRobot or a MultibodyModel, got {type(self.model).__name__}")
+        if self.model is not None:
+            instance(self.model, "model", (DeltaRobot, MultibodyModel), "a DeltaRobot or a MultibodyModel")
 
 
 @lru_cache(maxsize=32)
@@ -179,13 +181,15 @@ def simulate(
     >>> run.converged, bool(run.max_error < 1e-6), bool(run.info["closure"].max() < 1e-9)
     (True, True, True)
     """
+    _model_arguments(robot, forearms, settings)
     settings = EngineSettings() if settings is None else settings
     if isinstance(controller, str):
         controller = Controller(controller)
-    if not isinstance(controller, Controller):
-        raise TypeError(f"controller must be a Controller or a law's name {LAWS}, got {type(controller).__name__}")
+    instance(controller, "controller", Controller, f"a Controller or a law's name {LAWS}")
+    theta0 = None if theta0 is None else point(theta0, "theta0", 3, _ANGLES)
+    dtheta0 = None if dtheta0 is None else point(dtheta0, "dtheta0", 3, _ANGLES)
     reference = _as_reference(robot, plan)
-    c = _plant(robot, _check_forearms(forearms), settings)
+    c = _plant(robot, forearms, settings)
     _, tmax = torque_limits(robot, tau_max)
     zero_ok = controller.law == "pd-feedforward"
     kp, kd = _gain_matrix(controller.kp, "kp", zero_ok), _gain_matrix(controller.kd, "kd", zero_ok)
@@ -208,11 +212,8 @@ def simulate(
     # from inside the step, its end t_{j+1} (row j of r_end), as control.track takes it
     r = np.hstack(reference.evaluate(np.concatenate([t, t[:-1] + 0.5 * h])))
     r_end = np.hstack(reference.evaluate(t[1:], side="left"))
-    th = r[0, :3] if theta0 is None else np.asarray(theta0, dtype=float)
-    dth = r[0, 3:6] if dtheta0 is None else np.asarray(dtheta0, dtype=float)
-    for name, v in (("theta0", th), ("dtheta0", dth)):
-        if v.shape != (3,) or not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be three finite numbers, got {v!r}")
+    th = r[0, :3] if theta0 is None else theta0
+    dth = r[0, 3:6] if dtheta0 is None else dtheta0
     m, d = c.model, c.data
     _set_state(c, assemble(robot, th), dth)
     if not isinstance(model, DeltaRobot):
@@ -288,6 +289,7 @@ def replay(robot: DeltaRobot, run: Tracking, path=None, slowdown: float = 8.0, *
     >>> replay(robot, run, path).n_frames > 10
     True
     """
+    instance(run, "run", Tracking, "a Tracking (what simulate returns)")
     if isinstance(path, CartesianPath):
         path = path.position(np.linspace(0.0, path.length, 300))
     kwargs.setdefault("title", f"{run.law} on MuJoCo, {slowdown:g}x slower")

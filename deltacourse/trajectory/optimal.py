@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import number
 from ..path_dynamics import PathDynamics
 from ..robot import DeltaRobot
 from .convex import MAX_CONVEX_NODES, _kinematic_rows, _matrix, _scales, _solve, _time_objective, _torque_rows, _unscale
@@ -241,8 +242,7 @@ def time_optimal(robot: DeltaRobot, path, n: int = 200, tol: float = 1e-3, tau_m
     True
     """
     t_start = time.perf_counter()
-    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0.0 < float(tol) < 1.0:
-        raise ValueError(f"tol must be a number in (0, 1), got {tol!r}")
+    tol = number(tol, "tol", 0.0, 1.0, low_open=True, high_open=True)
     pd = grid_dynamics(
         robot,
         path,

@@ -38,6 +38,7 @@ def peak_points_per_interval(n: int) -> int:
     >>> peak_points_per_interval(200), peak_points_per_interval(50), peak_points_per_interval(7)
     (10, 40, 286)
     """
+    n = check_count(n, "n", 1)
     return max(PEAK_POINTS_PER_INTERVAL, math.ceil(PEAK_POINTS_MIN / n))
 
 
