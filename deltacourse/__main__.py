@@ -147,8 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "grade":
         if grading is None:  # pragma: no cover
             parser.error(f"grade needs nbgrader (pip install -e '.[grading]'): {_GRADING_MISSING}")
-        limits = Limits(args.time_limit, args.cell_time_limit, int(args.memory_limit * 2**30))
         try:
+            limits = Limits(args.time_limit, args.cell_time_limit, int(args.memory_limit * 2**30))
             report = grading.grade(
                 args.course_dir,
                 args.assignment,
@@ -159,7 +159,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 force=args.force,
                 progress=not args.no_progress,
             )
-        except (ValueError, RuntimeError) as exc:
+        except (ValueError, TypeError, RuntimeError) as exc:
             print(f"deltacourse grade: {exc}", file=sys.stderr)
             return 2
         print(report.summary())
