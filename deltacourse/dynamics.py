@@ -1,18 +1,21 @@
-"""Dynamics of the Delta robot (thesis App. A.1): Codourey's virtual-work model and the Lagrangian.
+"""Dynamics of the Delta robot (course §3.1, thesis App. A.1): Codourey's virtual-work model and the Lagrangian.
 
 Hypotheses (Codourey): the forearms' rotational inertia is neglected, there is no friction and no
 elasticity, and each forearm rod's mass is split, a share ``rho = 2/3`` at the elbow and ``1 - rho`` at
 the plate (the robot's field ``r``). With the lumped quantities of :class:`~deltacourse.robot.DeltaRobot`
 (``ib``, ``m_nt``, ``m_arm``, ``r_gb``) the principle of virtual work gives
 
-    tau + J^T F_g + Gamma_Gb = I_b thetaddot + J^T m_nt Pddot,   Pddot = J thetaddot + Jdot thetadot
+    tau + J^T F_g + Gamma_Gb = I_b thetaddot + J^T m_nt Pddot,   Pddot = J thetaddot + Jdot thetadot      (3.4)
 
 hence ``tau = M(theta) thetaddot + C(theta, thetadot) thetadot + G(theta)`` with
-``M = I_b 1 + m_nt J^T J``, ``C = m_nt J^T Jdot`` and ``G = -J^T F_g - Gamma_Gb``.
+``M = I_b 1 + m_nt J^T J``, ``C = m_nt J^T Jdot`` and ``G = -J^T F_g - Gamma_Gb`` ((3.5)-(3.6), thesis
+(A.13)-(A.15)).
 
 The energies of the same lumped masses are ``T = m_nt |Pdot|^2 / 2 + I_b |thetadot|^2 / 2`` and
 ``V = m_nt g P_z - m_arm g r_Gb sum_i sin(theta_i)``; the Euler-Lagrange equations of ``ℒ = T - V``
-reproduce the virtual-work model exactly, which :func:`inverse_dynamics_lagrangian` lets one check.
+reproduce the virtual-work model exactly, which :func:`inverse_dynamics_lagrangian` lets one check ((3.7)-(3.8)).
+
+Equation numbers are the course's, with the thesis' beside.
 
 Every function accepts one state (arrays of shape (3,)) or a batch (shape (n, 3)).
 
@@ -67,7 +70,7 @@ def _pair(theta, dtheta):
 
 
 def mass_matrix(robot: DeltaRobot, theta) -> np.ndarray:
-    """Mass matrix ``M(theta) = I_b 1 + m_nt J^T J`` (A.13).
+    """Mass matrix ``M(theta) = I_b 1 + m_nt J^T J`` (3.6), thesis (A.13).
 
     Parameters
     ----------
@@ -92,7 +95,7 @@ def mass_matrix(robot: DeltaRobot, theta) -> np.ndarray:
 
 
 def coriolis_matrix(robot: DeltaRobot, theta, dtheta) -> np.ndarray:
-    """Velocity-product matrix ``C(theta, thetadot) = m_nt J^T Jdot`` (A.13).
+    """Velocity-product matrix ``C(theta, thetadot) = m_nt J^T Jdot`` (3.6), thesis (A.13).
 
     ``C(theta, thetadot) thetadot`` is quadratic in ``thetadot``.
 
@@ -107,7 +110,7 @@ def coriolis_matrix(robot: DeltaRobot, theta, dtheta) -> np.ndarray:
 
 
 def gravity_vector(robot: DeltaRobot, theta) -> np.ndarray:
-    """Gravity torques ``G(theta) = -J^T F_g - Gamma_Gb`` (A.13), ``F_g = m_nt (0, 0, -g)``.
+    """Gravity torques ``G(theta) = -J^T F_g - Gamma_Gb`` (3.6), thesis (A.13), ``F_g = m_nt (0, 0, -g)`` (3.1).
 
     ``Gamma_Gb,i = g r_Gb m_arm cos(theta_i)`` is the torque of the arm's own weight about its motor
     axis, positive in the direction of increasing ``theta_i`` (downward).
@@ -130,7 +133,7 @@ def gravity_vector(robot: DeltaRobot, theta) -> np.ndarray:
 
 
 def inverse_dynamics(robot: DeltaRobot, theta, dtheta, ddtheta) -> np.ndarray:
-    """Torques of the virtual-work model ``tau = M thetaddot + C thetadot + G`` (A.13).
+    """Torques of the virtual-work model ``tau = M thetaddot + C thetadot + G`` (3.5), thesis (A.13)-(A.15).
 
     Parameters
     ----------
@@ -184,12 +187,12 @@ def forward_dynamics(robot: DeltaRobot, theta, dtheta, tau) -> np.ndarray:
 
 
 def energies(robot: DeltaRobot, theta, dtheta) -> tuple:
-    """Kinetic and potential energy ``(T, V)`` of the lumped-mass model in J.
+    """Kinetic and potential energy ``(T, V)`` of the lumped-mass model in J (3.7).
 
     ``T = m_nt |Pdot|^2 / 2 + I_b |thetadot|^2 / 2``,
     ``V = m_nt g P_z - m_arm g r_Gb sum_i sin(theta_i)``.
 
-    (The thesis' A.16-A.23 are not consistent with its own virtual-work model: A.22 uses ``m_a``
+    (The thesis' (A.16)-(A.23) are not consistent with its own virtual-work model: A.22 uses ``m_a``
     where the forearm mass belongs, and the heights' signs differ. These are the consistent forms.)
 
     Returns
@@ -238,7 +241,7 @@ def _euler_lagrange_function(robot: DeltaRobot):
 
 
 def inverse_dynamics_lagrangian(robot: DeltaRobot, theta, dtheta, ddtheta) -> np.ndarray:
-    """Torques from the Euler-Lagrange equations ``d/dt dL/dthetadot - dL/dtheta = tau`` (A.14).
+    """Torques from the Euler-Lagrange equations ``d/dt dL/dthetadot - dL/dtheta = tau`` (3.8).
 
     The derivatives of ``ℒ = T - V`` are taken by CasADi's automatic differentiation of the symbolic
     forward kinematics. The result equals :func:`inverse_dynamics` to rounding error.

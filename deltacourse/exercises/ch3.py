@@ -1,4 +1,4 @@
-"""Checks of chapter 3, dynamics: the gravity vector, the mass matrix and the energies (A.13).
+"""Checks of chapter 3, dynamics: the gravity vector, the mass matrix and the energies ((3.6), (3.7)).
 
 The references are :func:`deltacourse.dynamics.gravity_vector`, :func:`~deltacourse.dynamics.mass_matrix`
 and :func:`~deltacourse.dynamics.energies` on hidden states of the D4-500 and of a robot with a payload.
@@ -38,7 +38,7 @@ def _dyn_cases(seed: int, velocities: bool = False):
 
 @_checked
 def check_gravity_vector(gravity_torques, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``gravity_torques(robot, theta) -> G`` (3,): the torques that hold the robot at rest (A.13).
+    """Check ``gravity_torques(robot, theta) -> G`` (3,): the torques that hold the robot at rest (3.6).
 
     Hidden cases: random configurations of the D4-500 and of another robot with other masses, a
     payload and another split ``r``. Tolerance 1e-9 N m + 1e-9 relative.
@@ -100,7 +100,7 @@ def check_gravity_vector(gravity_torques, *, seed: int = 0, raise_on_failure: bo
 
 @_checked
 def check_mass_matrix(mass_matrix, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``mass_matrix(robot, theta) -> M`` (3 x 3), ``M = I_b 1 + m_nt J^T J`` (A.13).
+    """Check ``mass_matrix(robot, theta) -> M`` (3 x 3), ``M = I_b 1 + m_nt J^T J`` (3.6).
 
     Hidden cases: random configurations of the D4-500 and of another robot with other masses.
     Tolerance 1e-9 of the largest entry.

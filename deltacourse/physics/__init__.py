@@ -1,6 +1,6 @@
 """The Delta robot in a physics engine (MuJoCo): the course's model checked, what its hypothesis costs, plans run.
 
-Every torque of the course comes from Codourey's model (App. A.1): the forearms' inertia neglected, each
+Every torque of the course comes from Codourey's model (course §3.1, thesis App. A.1): the forearms' inertia neglected, each
 forearm's mass split between elbow and plate. This subpackage builds the robot a second time, as a
 multibody model in MuJoCo, a simulator that the course did not write, in two versions:
 ``forearms="lumped"`` (Codourey's masses, which must reproduce the course's equations) and
@@ -16,7 +16,7 @@ The modules:
                    :func:`reduced_dynamics`, :func:`inverse_dynamics`, :func:`forward_dynamics`;
                    :func:`engine_forward_dynamics` (MuJoCo's soft solver, for comparison);
                    :class:`MultibodyModel` (a model that plans and controls like a DeltaRobot);
-                   :func:`path_dynamics` (``mu, nu, gamma`` of (5.6) from it)
+                   :func:`path_dynamics` (``mu, nu, gamma`` of (5.3) from it)
 ``simulation``     :func:`simulate`: a plan run on MuJoCo under a law of chapter 7 (:class:`Controller`),
                    returning a :class:`~deltacourse.control.Tracking`; :func:`replay` in meshcat
 =================  ====================================================================================

@@ -1,27 +1,30 @@
-"""The exact equations of the closed chain, from MuJoCo's mass matrix, bias forces and closure Jacobian.
+"""The exact equations of the closed chain, from MuJoCo's mass matrix, bias forces and closure Jacobian (course §3.3).
 
 MuJoCo describes the robot by the twelve joint values ``q`` of its open tree (:mod:`.model`) with
 
-    M(q) qddot + c(q, qdot) = S^T tau + Phi_q^T lambda,          Phi(q) = 0                  (tree + closure)
+    M_tree(q) qddot + c_tree(q, qdot) = (tau, 0) + chi_q^T F_chi,          chi(q) = 0         (3.11)
 
-where ``M`` is the tree's mass matrix (``mj_fullM``, with the motors' armature), ``c`` its bias forces,
-Coriolis, centrifugal and gravity (``qfrc_bias``), ``S`` picks the motor hinges, ``Phi(q)`` stacks the nine
-closure equations (rod end minus plate joint, per leg) and ``lambda`` the forces in the joints the connects
-stand for. The constraint's Jacobian is that of the two points, ``Phi_q = J_p(rod end) - J_p(plate joint)``
-(``mj_jac``; MuJoCo assembles the same rows as ``efc_J``).
+where ``M_tree`` is the tree's mass matrix (``mj_fullM``, with the motors' armature), ``c_tree`` its bias
+forces, Coriolis, centrifugal and gravity (``qfrc_bias``), the motor torques ``tau`` act on the three motor
+hinges, ``chi(q)`` stacks the nine closure equations (rod end minus plate joint, per leg) and ``F_chi`` the
+forces in the joints the connects stand for. The constraint's Jacobian ``chi_q`` is the difference of the
+Jacobians of the two coincident points, rod end and plate joint (``mj_jac``; MuJoCo assembles the same rows
+as ``efc_J``).
 
-A rigid closed chain keeps ``Phi_q qdot = 0``. With ``q = (theta, y)`` split into the motors and the nine
-other joints, every admissible velocity is ``qdot = G thetadot`` with ``G = [1; -Phi_y^{-1} Phi_theta]``,
-and differentiating once more, ``qddot = G thetaddot + g0`` with ``g0 = [0; -Phi_y^{-1} Phidot_q qdot]``
-(``mj_jacDot``). Since ``G^T S^T = 1`` and ``G^T Phi_q^T = 0``, multiplying the equations by ``G^T`` removes
-the unknown ``lambda`` and leaves three equations for the three motors (Kane's, or Maggi's, form):
+A rigid closed chain keeps ``chi_q qdot = 0``. With ``q = (theta, q_p)`` split into the motors and the nine
+passive joints, and ``chi_q = [chi_theta, chi_p]`` alike, every admissible velocity is ``qdot = N thetadot``
+with ``N = [1; -chi_p^{-1} chi_theta]``, and differentiating once more, ``qddot = N thetaddot + Ndot
+thetadot`` with ``Ndot thetadot = [0; -chi_p^{-1} chidot_q qdot]`` (``mj_jacDot``). Since ``N^T (tau, 0) =
+tau`` and ``N^T chi_q^T = 0``, multiplying the equations by ``N^T`` removes the unknown ``F_chi`` and leaves
+three equations for the three motors (Kane's, or Maggi's, form):
 
-    tau = M_r thetaddot + h_r,      M_r = G^T M G,      h_r = G^T (M g0 + c)                   (reduced)
+    tau = M thetaddot + c,      M = N^T M_tree N,      c = N^T (M_tree Ndot thetadot + c_tree)       (3.12)
 
-Nothing of MuJoCo's soft constraint solver enters: the constraint is rigid here. :func:`reduced_dynamics`
-evaluates ``M_r`` and ``h_r``, :func:`inverse_dynamics` and :func:`forward_dynamics` use them, and
-:class:`MultibodyModel` binds them to one robot, so that the package's planners and controllers can use the
-multibody model wherever they take a model with an ``inverse_dynamics`` method.
+the closed chain's mass matrix and bias torques (for Codourey's masses the ``M`` and ``C thetadot + G`` of
+(3.5)-(3.6)). Nothing of MuJoCo's soft constraint solver enters: the constraint is rigid here.
+:func:`reduced_dynamics` evaluates ``M`` and ``c``, :func:`inverse_dynamics` and :func:`forward_dynamics`
+use them, and :class:`MultibodyModel` binds them to one robot, so that the package's planners and controllers
+can use the multibody model wherever they take a model with an ``inverse_dynamics`` method.
 :func:`engine_forward_dynamics` asks MuJoCo's own solver instead, to show what its soft constraints do.
 """
 
@@ -64,7 +67,7 @@ def _states(theta, dtheta, third=None, third_name: str = "ddtheta"):
 
 
 def closure_residual(c: Compiled) -> np.ndarray:
-    """The closure equations ``Phi(q)``, rod end minus plate joint, at the data's positions, shape (3, 3) in m.
+    """The closure equations ``chi(q)``, rod end minus plate joint, at the data's positions, shape (3, 3) in m.
 
     Needs the sites' positions (``mj_kinematics`` or any later stage of MuJoCo's pipeline).
     """
@@ -72,9 +75,9 @@ def closure_residual(c: Compiled) -> np.ndarray:
 
 
 def closure_jacobian(c: Compiled, derivative: bool = False) -> np.ndarray:
-    """``Phi_q`` (9 x 12), or with ``derivative=True`` its time derivative ``Phidot_q``, at the data's state.
+    """``chi_q`` (9 x 12), or with ``derivative=True`` its time derivative ``chidot_q``, at the data's state.
 
-    Row block ``i`` is ``J_p(rod end i) - J_p(plate joint i)``, the Jacobians of the two coincident points on
+    Row block ``i`` is the Jacobian of rod end ``i`` minus that of plate joint ``i``, two coincident points on
     their two bodies (``mj_jac``; ``mj_jacDot`` for the derivative, which needs the velocities' stage,
     ``mj_comVel``).
     """
@@ -90,41 +93,40 @@ def closure_jacobian(c: Compiled, derivative: bool = False) -> np.ndarray:
 
 
 def admissible_velocities(c: Compiled, phi: np.ndarray | None = None) -> np.ndarray:
-    """``G = [1; -Phi_y^{-1} Phi_theta]`` (12 x 3): the joint velocities ``qdot = G thetadot`` of the closed chain.
+    """``N = [1; -chi_p^{-1} chi_theta]`` (12 x 3): the joint velocities ``qdot = N thetadot`` of the closed chain.
 
-    At the data's positions (after ``mj_kinematics`` and ``mj_comPos``); ``phi`` is ``Phi_q`` if already known.
+    At the data's positions (after ``mj_kinematics`` and ``mj_comPos``); ``phi`` is ``chi_q`` if already known.
     """
-    phi = closure_jacobian(c) if phi is None else phi
-    g = np.zeros((c.model.nv, 3))
-    g[c.motor] = np.eye(3)
-    g[c.passive] = -np.linalg.solve(phi[:, c.passive], phi[:, c.motor])
-    return g
+    chi_q = closure_jacobian(c) if phi is None else phi
+    n_mat = np.zeros((c.model.nv, 3))
+    n_mat[c.motor] = np.eye(3)
+    n_mat[c.passive] = -np.linalg.solve(chi_q[:, c.passive], chi_q[:, c.motor])
+    return n_mat
 
 
 def _reduce(c: Compiled, qpos: np.ndarray, dtheta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(M_r, h_r)`` of the closed chain at one assembled pose ``qpos`` and motor velocities ``dtheta``."""
+    """``(M, c)`` of the closed chain (3.12) at one assembled pose ``qpos`` and motor velocities ``dtheta``."""
     m, d = c.model, c.data
     d.qpos[:] = qpos
     d.qvel[:] = 0.0
     mujoco.mj_kinematics(m, d)
     mujoco.mj_comPos(m, d)
     mujoco.mj_crb(m, d)  # the mass matrix qM, with the armature
-    phi = closure_jacobian(c)
-    phi_y = phi[:, c.passive]
-    g = admissible_velocities(c, phi)
-    d.qvel[:] = g @ dtheta
+    chi_q = closure_jacobian(c)
+    n_mat = admissible_velocities(c, chi_q)
+    d.qvel[:] = n_mat @ dtheta
     mujoco.mj_comVel(m, d)
-    g0 = np.zeros(m.nv)
-    g0[c.passive] = -np.linalg.solve(phi_y, closure_jacobian(c, derivative=True) @ d.qvel)
-    mass = np.zeros((m.nv, m.nv))
-    mujoco.mj_fullM(m, d, mass)
-    bias = np.zeros(m.nv)
-    mujoco.mj_rne(m, d, 0, bias)  # c(q, qdot): Coriolis, centrifugal, gravity (qfrc_bias)
-    return g.T @ mass @ g, g.T @ (mass @ g0 + bias)
+    ndot_dtheta = np.zeros(m.nv)
+    ndot_dtheta[c.passive] = -np.linalg.solve(chi_q[:, c.passive], closure_jacobian(c, derivative=True) @ d.qvel)
+    m_tree = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, m_tree)
+    c_tree = np.zeros(m.nv)
+    mujoco.mj_rne(m, d, 0, c_tree)  # c_tree(q, qdot): Coriolis, centrifugal, gravity (qfrc_bias)
+    return n_mat.T @ m_tree @ n_mat, n_mat.T @ (m_tree @ ndot_dtheta + c_tree)
 
 
 def reduced_dynamics(robot: DeltaRobot, theta, dtheta, forearms: str = "lumped") -> tuple[np.ndarray, np.ndarray]:
-    """The closed chain's ``M_r(theta)`` and ``h_r(theta, thetadot)``, with ``tau = M_r thetaddot + h_r``.
+    """The closed chain's ``M(theta)`` and ``c(theta, thetadot)``, with ``tau = M thetaddot + c`` (3.12).
 
     Parameters
     ----------
@@ -134,16 +136,16 @@ def reduced_dynamics(robot: DeltaRobot, theta, dtheta, forearms: str = "lumped")
 
     Returns
     -------
-    (M_r, h_r) : shapes (3, 3) and (3,), or (n, 3, 3) and (n, 3)
+    (M, c) : shapes (3, 3) and (3,), or (n, 3, 3) and (n, 3)
 
     Examples
     --------
-    The lumped model's mass matrix is the course's ``I_b 1 + m_nt J^T J`` (A.13):
+    The lumped model's mass matrix is the course's ``I_b 1 + m_nt J^T J`` (3.6):
 
     >>> from deltacourse import DeltaRobot, dynamics
     >>> robot, th = DeltaRobot(), np.array([0.1, 0.4, 0.2])
-    >>> M_r, h_r = reduced_dynamics(robot, th, np.zeros(3))
-    >>> bool(np.allclose(M_r, dynamics.mass_matrix(robot, th), rtol=1e-12, atol=1e-15))
+    >>> mass, bias = reduced_dynamics(robot, th, np.zeros(3))
+    >>> bool(np.allclose(mass, dynamics.mass_matrix(robot, th), rtol=1e-12, atol=1e-15))
     True
     """
     th, dth, _, single = _states(theta, dtheta)
@@ -155,7 +157,7 @@ def reduced_dynamics(robot: DeltaRobot, theta, dtheta, forearms: str = "lumped")
 
 
 def inverse_dynamics(robot: DeltaRobot, theta, dtheta, ddtheta, forearms: str = "lumped") -> np.ndarray:
-    """Motor torques of the closed chain in MuJoCo, ``tau = M_r thetaddot + h_r`` (the module's reduced form).
+    """Motor torques of the closed chain in MuJoCo, ``tau = M thetaddot + c`` (3.12, the module's reduced form).
 
     Parameters
     ----------
@@ -185,7 +187,7 @@ def inverse_dynamics(robot: DeltaRobot, theta, dtheta, ddtheta, forearms: str = 
 
 
 def forward_dynamics(robot: DeltaRobot, theta, dtheta, tau, forearms: str = "lumped") -> np.ndarray:
-    """Joint accelerations of the rigid closed chain, ``thetaddot = M_r^{-1} (tau - h_r)``.
+    """Joint accelerations of the rigid closed chain, ``thetaddot = M^{-1} (tau - c)`` (3.12).
 
     Examples
     --------
@@ -207,7 +209,7 @@ def engine_forward_dynamics(
 ) -> np.ndarray:
     """Joint accelerations as MuJoCo's own forward dynamics (``mj_forward``) computes them, soft constraints and all.
 
-    The robot is assembled and moving consistently with its closed chain (``qdot = G thetadot``); MuJoCo's
+    The robot is assembled and moving consistently with its closed chain (``qdot = N thetadot``); MuJoCo's
     solver then finds the constraint forces of its soft model, whose accelerations differ from the rigid
     chain's (:func:`forward_dynamics`) by about ``1 - impedance`` of them (:class:`EngineSettings`).
 
@@ -287,7 +289,7 @@ class MultibodyModel:
 
 
 def path_dynamics(robot: DeltaRobot, path, s, forearms: str = "rods", tau_max=None, hold: bool = True) -> PathDynamics:
-    """The path dynamics ``mu, nu, gamma`` (5.6) of the MuJoCo model at the nodes ``s`` of a path.
+    """The path dynamics ``mu, nu, gamma`` (5.3) of the MuJoCo model at the nodes ``s`` of a path.
 
     :meth:`PathDynamics.on` with ``dynamics=MultibodyModel(robot, forearms)``: every timing method that reads
     a :class:`~deltacourse.path_dynamics.PathDynamics` then plans with the multibody model.

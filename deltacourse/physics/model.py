@@ -314,7 +314,7 @@ def _assembly(robot: DeltaRobot) -> tuple[ca.Function, _Evaluator]:
 def assemble(robot: DeltaRobot, theta) -> np.ndarray:
     """The model's joint values ``qpos`` of the assembled robot at the motor angles ``theta``.
 
-    The plate is where the forward kinematics (3.3) puts it; forearm ``i`` must point from the elbow ``E_i``
+    The plate is where the forward kinematics (2.6) puts it; forearm ``i`` must point from the elbow ``E_i``
     along ``u = (P_i - E_i) / L_B``. In leg ``i``'s frame the hinge ``tilt`` turns the rod out of the leg's
     vertical plane, ``u_y = -sin(tilt)``, and the arm's and the swing's rotations about the same axis add up to
     the angle of ``(u_x, u_z)`` in that plane, ``theta_i + swing_i = angle(u) - angle(u_home)``. Evaluated as

@@ -95,7 +95,7 @@ def _law(model: DeltaRobot, law: str) -> ca.Function:
 
 
 def _set_state(c: Compiled, qpos: np.ndarray, dtheta: np.ndarray) -> None:
-    """Put the data at the assembled pose ``qpos``, moving with the closed chain (``qdot = G thetadot``)."""
+    """Put the data at the assembled pose ``qpos``, moving with the closed chain (``qdot = N thetadot``)."""
     c.data.qpos[:] = qpos
     mujoco.mj_kinematics(c.model, c.data)
     mujoco.mj_comPos(c.model, c.data)
