@@ -36,12 +36,7 @@ CHAPTER_PAGES = [p for p in NOTEBOOKS if re.match(r"\d\d_", p.name)]
 HTML = Path(os.environ.get("DELTACOURSE_BOOK_HTML", ROOT / "_build" / "html"))
 
 #: pages of chapters 3 and 5-7 that a later revision brings in line, as "page: check"
-PART_TWO = {
-    "03_1_virtual_work_and_lagrangian: equation numbers",
-    "05_1_path_dynamics: equation numbers",
-    "05_2_phase_plane: equation numbers",
-    "05_3_dynamic_programming: equation numbers",
-}
+PART_TWO: set[str] = set()
 
 #: names a notebook's code may use without defining them
 KNOWN = set(dir(builtins)) | {"display", "get_ipython"}
