@@ -16,32 +16,32 @@ from .runner import CheckResult, _Case, _checked, _close, _compare_arrays, _fmt,
 __all__ = ["check_computed_torque", "check_gains", "check_saturation_share"]
 
 
-def _computed_torque_reference(M, h, ref, theta, dtheta, kp, kd) -> np.ndarray:
-    """``M (thetaddot_ref - K_d edot - K_p e) + h`` with ``e = theta - theta_ref``."""
-    return M @ ctl.commanded_acceleration(theta, dtheta, ref, kp, kd) + h
+def _computed_torque_reference(M, c, ref, theta, dtheta, kp, kd) -> np.ndarray:
+    """``M (thetaddot_ref - K_d errdot - K_p err) + c`` with the tracking error ``err = theta - theta_ref`` (7.2)."""
+    return M @ ctl.commanded_acceleration(theta, dtheta, ref, kp, kd) + c
 
 
 @_checked
 def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``law(M, h, ref, theta, dtheta, kp, kd) -> tau`` (3,), the computed-torque law.
+    """Check ``law(M, c, ref, theta, dtheta, kp, kd) -> tau`` (3,), the computed-torque law (7.2).
 
-    ``M`` is the model's mass matrix (3 x 3) at ``theta``, ``h = Ĉ thetadot + Ĝ`` (3,) its velocity and
+    ``M`` is the model's mass matrix (3 x 3) at ``theta``, ``c = Ĉ thetadot + Ĝ`` (3,) its velocity and
     gravity terms, ``ref = (theta_ref, dtheta_ref, ddtheta_ref)``, ``kp`` and ``kd`` gain matrices;
-    ``tau = M (thetaddot_ref - K_d edot - K_p e) + h`` with ``e = theta - theta_ref``. Hidden cases:
+    ``tau = M (thetaddot_ref - K_d errdot - K_p err) + c`` with the tracking error ``err = theta - theta_ref``. Hidden cases:
     mass matrices of the D4-500 at random states, random references near them, diagonal and full
     gains. Tolerance 1e-9 N m + 1e-9 relative.
 
     Examples
     --------
     >>> import numpy as np
-    >>> def law(M, h, ref, theta, dtheta, kp, kd):
-    ...     e, edot = theta - ref[0], dtheta - ref[1]
-    ...     return M @ (ref[2] - kd @ edot - kp @ e) + h
+    >>> def law(M, c, ref, theta, dtheta, kp, kd):
+    ...     err, derr = theta - ref[0], dtheta - ref[1]
+    ...     return M @ (ref[2] - kd @ derr - kp @ err) + c
     >>> print(check_computed_torque(law))                 # doctest: +ELLIPSIS
     Check passed: law agrees with the reference on all 10 hidden cases ...
-    >>> def sign_flipped(M, h, ref, theta, dtheta, kp, kd):
-    ...     e, edot = ref[0] - theta, ref[1] - dtheta
-    ...     return M @ (ref[2] - kd @ edot - kp @ e) + h
+    >>> def sign_flipped(M, c, ref, theta, dtheta, kp, kd):
+    ...     err, derr = ref[0] - theta, ref[1] - dtheta
+    ...     return M @ (ref[2] - kd @ derr - kp @ err) + c
     >>> print(check_computed_torque(sign_flipped))        # doctest: +ELLIPSIS +NORMALIZE_WHITESPACE
     Not yet: 10 of 10 hidden cases are wrong. ... Hint: the feedback pushes the wrong way: ...
     """
@@ -57,7 +57,7 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
             np.round(rng.uniform(-500, 500, 3), 2),
         )
         M = np.round(dyn.mass_matrix(robot, th), 8)
-        h = np.round(dyn.inverse_dynamics(robot, th, dth, np.zeros(3)), 6)
+        cg = np.round(dyn.inverse_dynamics(robot, th, dth, np.zeros(3)), 6)
         if k % 2:
             kp, kd = np.diag(np.round(rng.uniform(100, 900, 3), 1)), np.diag(np.round(rng.uniform(20, 60, 3), 1))
         else:
@@ -65,15 +65,15 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
             kp = np.round(400 * np.eye(3) + 30 * (a + a.T), 2)
             kd = np.round(40 * np.eye(3) + 3 * (a + a.T), 3)
         label = (
-            f"M = {_fmt(M, 5)}, h = {_fmt(h)} N m, ref = {_fmt(ref)}, theta = {_fmt(th)} rad, "
+            f"M = {_fmt(M, 5)}, c = {_fmt(cg)} N m, ref = {_fmt(ref)}, theta = {_fmt(th)} rad, "
             f"dtheta = {_fmt(dth)} rad/s, kp = {_fmt(kp)}, kd = {_fmt(kd)}"
         )
-        cases.append(_Case((M, h, ref, th, dth, kp, kd), label, _computed_torque_reference(M, h, ref, th, dth, kp, kd)))
+        cases.append(_Case((M, cg, ref, th, dth, kp, kd), label, _computed_torque_reference(M, cg, ref, th, dth, kp, kd)))
 
     def compare(got, case):
-        M, h, ref, th, dth, kp, kd = case.args
+        M, cg, ref, th, dth, kp, kd = case.args
         e = case.expected
-        flipped = M @ (ref[2] + kd @ (dth - ref[1]) + kp @ (th - ref[0])) + h
+        flipped = M @ (ref[2] + kd @ (dth - ref[1]) + kp @ (th - ref[0])) + cg
         return _compare_arrays(
             got,
             e,
@@ -83,16 +83,16 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
             rtol=1e-9,
             hints=(
                 lambda a: (
-                    "the feedback pushes the wrong way: with e = theta - theta_ref the commanded acceleration "
-                    "is thetaddot_ref - K_d edot - K_p e."
+                    "the feedback pushes the wrong way: with the error err = theta - theta_ref the commanded "
+                    "acceleration is thetaddot_ref - K_d errdot - K_p err."
                     if _close(a, flipped)
                     else None
                 ),
-                lambda a: "h = Ĉ thetadot + Ĝ is missing: add it after M (...)." if _close(a, e - h) else None,
+                lambda a: "c = Ĉ thetadot + Ĝ is missing: add it after M (...)." if _close(a, e - cg) else None,
                 lambda a: (
                     "the gains act outside the mass matrix: M multiplies the whole commanded acceleration, "
-                    "thetaddot_ref - K_d edot - K_p e."
-                    if _close(a, M @ ref[2] - kd @ (dth - ref[1]) - kp @ (th - ref[0]) + h)
+                    "thetaddot_ref - K_d errdot - K_p err."
+                    if _close(a, M @ ref[2] - kd @ (dth - ref[1]) - kp @ (th - ref[0]) + cg)
                     else None
                 ),
                 lambda a: "the feed-forward thetaddot_ref is missing." if _close(a, e - M @ ref[2]) else None,
@@ -112,7 +112,7 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
 
 @_checked
 def check_gains(gains, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``gains(omega_n, zeta) -> (kp, kd)`` for ``eddot + kd edot + kp e = 0``.
+    """Check ``gains(omega_n, zeta) -> (kp, kd)`` for the error equation (7.3), ``errddot + kd errdot + kp err = 0``.
 
     Reference: :func:`deltacourse.control.gains`, ``kp = omega_n²``, ``kd = 2 zeta omega_n``. Hidden
     cases: natural frequencies from 5 to 200 rad/s, damping ratios from 0.3 to 2. Tolerance 1e-9 relative.
@@ -208,7 +208,7 @@ def check_saturation_share(share, *, seed: int = 0, raise_on_failure: bool = Fal
         elif _close(a[0], float(np.sum(np.diff(t)[np.all(np.abs(tau[:-1]) > tmax, axis=1)]) / (t[-1] - t[0]))):
             text += " Hint: one motor at its limit is enough, not all three."
         elif _close(a[0], float(np.sum(np.diff(t)[over[1:]]) / (t[-1] - t[0]))):
-            text += " Hint: sample j counts for the step that starts at t_j, not the one that ends there."
+            text += " Hint: sample k counts for the step that starts at t_k, not the one that ends there."
         return text
 
     return _run(
