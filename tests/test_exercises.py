@@ -786,7 +786,7 @@ WRONG = {  # check -> [(name, wrong function, a fragment of the hint it should g
         (
             "the step that ends at the sample",
             lambda t, tau, tm: np.sum(np.diff(t)[np.any(np.abs(tau[1:]) > tm, axis=1)]) / (t[-1] - t[0]),
-            "starts at t_j",
+            "starts at t_k",
         ),
     ],
 }
