@@ -5,19 +5,21 @@ thesis computes it off line and notes (§2.3) that a robot runs it through a con
 module closes that loop in simulation. The *plant* is a :class:`~deltacourse.robot.DeltaRobot`, moved
 by :func:`deltacourse.dynamics.forward_dynamics`; the *controller* computes the motor torques from a
 *model*, a robot it believes in (by default the plant itself; a robot with other masses is a model
-error). With the error ``e = theta - theta_ref`` and the gain matrices ``K_p``, ``K_d``:
+error). With the tracking error ``e = theta - theta_ref`` (the course's tilde theta) and the gain matrices
+``K_p``, ``K_d``, in the course's equation numbers of chapter 7:
 
-* computed torque (inverse dynamics, Lynch and Park §11.4)::
+* computed torque (inverse dynamics, Lynch and Park §11.4), (7.2)::
 
-      tau = M̂(theta) (thetaddot_ref - K_d edot - K_p e) + Ĉ(theta, thetadot) thetadot + Ĝ(theta)
+      thetaddot_cmd = thetaddot_ref - K_d edot - K_p e,
+      tau = M̂(theta) thetaddot_cmd + Ĉ(theta, thetadot) thetadot + Ĝ(theta)
 
   With the exact model the plant's equations ``M thetaddot + C thetadot + G = tau`` leave
   ``M (eddot + K_d edot + K_p e) = 0``: the error obeys the linear equation
-  ``eddot + K_d edot + K_p e = 0``, whatever the motion (:func:`gains` chooses ``K_p = omega_n²``,
-  ``K_d = 2 zeta omega_n``).
-* PD with gravity compensation: ``tau = -K_p e - K_d edot + Ĝ(theta)``; it brings a still reference to
+  ``eddot + K_d edot + K_p e = 0`` (7.3), whatever the motion (:func:`gains` chooses ``K_p = omega_n²``,
+  ``K_d = 2 zeta omega_n``, (7.6)).
+* PD with gravity compensation (7.4): ``tau = -K_p e - K_d edot + Ĝ(theta)``; it brings a still reference to
   rest without error (the energy ``T + e^T K_p e / 2`` decreases), but lags behind a moving one.
-* PD plus the planned torques: ``tau = τ̂_ref - K_p e - K_d edot`` with ``τ̂_ref`` the model's inverse dynamics
+* PD plus the planned torques (7.5): ``tau = τ̂_ref - K_p e - K_d edot`` with ``τ̂_ref`` the model's inverse dynamics
   along the reference, the torques the plan was made with; with zero gains it is the plan run open loop.
 
 The motors saturate: the applied torque is the law clipped to ``[-tau_max, tau_max]``.
@@ -25,7 +27,7 @@ The motors saturate: the applied torque is the law clipped to ``[-tau_max, tau_m
 The steps:
 
 * :func:`plan_reference` -- a trajectory of :mod:`deltacourse.trajectory` as ``theta_ref(t)``,
-  ``thetadot_ref(t)``, ``thetaddot_ref(t)``, exact between the nodes (constant ``sddot``, (5.29));
+  ``thetadot_ref(t)``, ``thetaddot_ref(t)`` (7.1), exact between the nodes (constant ``sddot``, (5.11), thesis (5.29));
   :func:`still_reference` -- one pose held;
 * :func:`gains` -- ``K_p``, ``K_d`` from a natural frequency and a damping ratio;
 * :func:`computed_torque`, :func:`pd_gravity`, :func:`pd_feedforward` -- the laws (:func:`law_function` by
@@ -109,7 +111,7 @@ class Reference:
 
 
 def _interval_motion(s, sdot, t_nodes, t, side: str = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``s(t)``, ``sdot(t)``, ``sddot(t)`` with a constant pseudo-acceleration on each interval (5.29).
+    """``s(t)``, ``sdot(t)``, ``sddot(t)`` with a constant pseudo-acceleration on each interval (5.11), thesis (5.29).
 
     At a node ``side="right"`` takes the interval that starts there, ``"left"`` the one that ends there.
     """
@@ -125,8 +127,8 @@ def plan_reference(robot: DeltaRobot, path, trajectory: Trajectory) -> Reference
     """A timed path as a reference: ``theta = f(s)``, ``thetadot = f' sdot``, ``thetaddot = f'' sdot² + f' sddot``.
 
     Between two nodes the pseudo-acceleration is the interval's constant ``sddot_k = (sdot_{k+1}² -
-    sdot_k²) / (2 Δs_k)`` (5.29), so ``s(t) = s_k + sdot_k (t - t_k) + sddot_k (t - t_k)² / 2`` with the
-    node times of (5.30); the path's ``f, f', f''`` are evaluated at ``s(t)`` (5.2)-(5.3). The
+    sdot_k²) / (2 Δs_k)`` (5.11), thesis (5.29), so ``s(t) = s_k + sdot_k (t - t_k) + sddot_k (t - t_k)² / 2`` with the
+    node times of (5.11); the path's ``f, f', f''`` are evaluated at ``s(t)`` (5.2). The
     feed-forward is then the plan's own motion between the nodes, not an interpolation of it. (For
     ``phase-plane`` and ``dp-path`` the node times are the trajectory's ``t``; for the other methods
     the nodes' velocities are replayed with constant ``sddot``.)
@@ -239,12 +241,12 @@ def _values(a):
 
 
 def _model_torque(model: DeltaRobot, theta, dtheta, ddtheta):
-    """The model's torques ``tau = M thetaddot + C thetadot + G`` (A.13).
+    """The model's torques ``tau = M thetaddot + C thetadot + G`` (3.5), thesis (A.13).
 
     Of numbers by the model's ``inverse_dynamics`` method (a DeltaRobot's is virtual work,
     :func:`~deltacourse.dynamics.inverse_dynamics`; any model with that method will do, e.g. the multibody
     model of :mod:`deltacourse.physics`); of CasADi symbols by the Euler-Lagrange equations of a DeltaRobot's
-    Lagrangian (A.14), the same torques as an expression.
+    Lagrangian (3.8), the same torques as an expression.
     """
     if isinstance(theta, ca.SX):
         return _euler_lagrange_function(model)(theta, dtheta, ddtheta)
@@ -302,7 +304,7 @@ def commanded_acceleration(theta, dtheta, ref, kp, kd) -> np.ndarray:
 def computed_torque(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
     """Computed torque ``tau = M̂ (thetaddot_ref - K_d edot - K_p e) + Ĉ thetadot + Ĝ``, ``e = theta - theta_ref``.
 
-    The model's inverse dynamics (A.13) at the actual state with the commanded acceleration
+    The model's inverse dynamics (3.5), thesis (A.13) at the actual state with the commanded acceleration
     ``v = thetaddot_ref - K_d edot - K_p e`` is exactly ``M̂ v + Ĉ thetadot + Ĝ``.
 
     Parameters
@@ -354,7 +356,7 @@ def pd_feedforward(model: DeltaRobot, theta, dtheta, ref, kp, kd) -> np.ndarray:
     """PD plus the planned torques ``tau = τ̂(theta_ref, thetadot_ref, thetaddot_ref) - K_p e - K_d edot``.
 
     ``τ̂`` is the model's inverse dynamics along the reference: for a plan made with that model, exactly the
-    torques (5.6) it planned, between the nodes too; with zero gains the law runs the plan open loop.
+    torques (5.3), thesis (5.6) it planned, between the nodes too; with zero gains the law runs the plan open loop.
 
     >>> import numpy as np
     >>> from deltacourse import DeltaRobot
@@ -497,7 +499,7 @@ def _closed_loop(robot: DeltaRobot, model: DeltaRobot, law: str) -> ca.Function:
         thetaddot = M(theta)^{-1} (sat(tau_law) - h(theta, thetadot)),   h = C thetadot + G,
 
     with ``M = d tau / d thetaddot`` and ``h = tau(theta, thetadot, 0)`` from the Euler-Lagrange torques
-    ``tau(theta, thetadot, thetaddot)`` of the plant's Lagrangian (A.14). Built once per plant, model
+    ``tau(theta, thetadot, thetaddot)`` of the plant's Lagrangian (3.8), thesis (A.14). Built once per plant, model
     and law; where the plant or the model has no assembly, an output is NaN.
     """
     q, dq, qdd, th_r, dth_r, ddth_r, tmax = (ca.SX.sym(n, 3) for n in ("q", "dq", "qdd", "r", "dr", "ddr", "tm"))
@@ -564,7 +566,7 @@ def track(
     and the motors clip it to ``±tau_max`` (:func:`saturate`). The law is evaluated at every stage of
     the classical fourth-order Runge-Kutta method (a continuous controller); law, clipping and plant
     are evaluated as one CasADi function of the state (``_closed_loop``), built once per plant, model
-    and law from the robots' Lagrangians, whose equations are those of (A.13). The steps are fixed,
+    and law from the robots' Lagrangians, whose equations are those of (3.5), thesis (A.13). The steps are fixed,
     at most ``dt`` long, and end on the reference's breaks, so that the reference is smooth within
     every step and RK4 keeps its order; the reference is evaluated at all stage times in one batch.
 

@@ -1,13 +1,13 @@
 """The robot's dynamics along a given path (thesis §5.1.1-5.1.2): the one layer under every timing method.
 
 On a path ``q = f(s)`` only the timing ``s(t)`` is free. With ``qdot = f' sdot`` and
-``qddot = f'' sdot² + f' sddot`` (5.2)-(5.3) the equations of motion ``tau = M qddot + C qdot + G``
+``qddot = f'' sdot² + f' sddot`` (5.2), thesis (5.2)-(5.3) the equations of motion ``tau = M qddot + C qdot + G``
 become, along the path,
 
-    tau = mu(s) sddot + nu(s) sdot² + gamma(s),   mu = M f',  nu = M f'' + C(q, f') f',  gamma = G      (5.6)
+    tau = mu(s) sddot + nu(s) sdot² + gamma(s),   mu = M f',  nu = M f'' + C(q, f') f',  gamma = G      (5.3)
 
 Every torque limit ``tau_min <= tau_i <= tau_max`` then bounds the pseudo-acceleration,
-``alpha(s, sdot) <= sddot <= beta(s, sdot)`` (5.9)-(5.16), and where the bounds meet lies the velocity
+``alpha(s, sdot) <= sddot <= beta(s, sdot)`` (5.5)-(5.6), and where the bounds meet lies the velocity
 limit curve (VLC, 5.17). :class:`PathDynamics` holds ``mu, nu, gamma`` on a grid of ``s`` with the
 torque limits, built once from the robot and the path; the phase-plane method, both dynamic
 programs, DMOC along the path, SPPTO's certificate and the exercises' reference answers all read
@@ -23,7 +23,7 @@ plans with that model.
 In the code ``m, c, g`` stand for ``mu, nu, gamma`` (in kg m, kg and N m) and ``x`` for ``sdot²`` (the book's ``b``);
 the bounds are lines in ``x``, ``beta_i = aU_i + b_i x`` with the slope ``b_i = -nu_i / mu_i`` (the book's
 ``sigma_i``) and the intercepts ``aU_i``, ``aL_i`` (the book's ``beta_i^0``, ``alpha_i^0``). The path's length is
-``ell`` (the thesis' ``s_f``).
+``ell`` (the thesis' ``s_f``). Equation numbers are the course's, with the thesis' beside.
 
 Examples
 --------
@@ -98,7 +98,7 @@ def torque_limits(robot: DeltaRobot, tau_max=None) -> tuple[np.ndarray, np.ndarr
 
 # ====================================================================== the equations
 def path_coefficients(robot: DeltaRobot, q, dq, ddq) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(mu, nu, gamma)`` of (5.6) from ``f``, ``f'``, ``f''`` at the nodes, each of shape (n, 3).
+    """``(mu, nu, gamma)`` of (5.3), thesis (5.6) from ``f``, ``f'``, ``f''`` at the nodes, each of shape (n, 3).
 
     ``mu = M(f) f'``, ``nu = M(f) f'' + C(f, f') f'`` and ``gamma = G(f)``, from the batched mass
     matrix, Coriolis matrix and gravity vector (``C(q, qdot) qdot`` is quadratic in ``qdot``, so
@@ -112,7 +112,8 @@ def path_coefficients(robot: DeltaRobot, q, dq, ddq) -> tuple[np.ndarray, np.nda
 
 
 def coefficients_from_inverse_dynamics(dynamics, q, dq, ddq) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(mu, nu, gamma)`` of (5.6) from any model's inverse dynamics ``tau = ID(theta, thetadot, thetaddot)``.
+    """``(mu, nu, gamma)`` of (5.3), thesis (5.6) from any model's inverse dynamics ``tau = ID(theta, thetadot,
+    thetaddot)``.
 
     ``ID`` is affine in ``thetaddot`` and quadratic in ``thetadot``, so along the path
     ``ID(f, f' sdot, f'' sdot² + f' sddot) = mu sddot + nu sdot² + gamma`` with
@@ -137,7 +138,7 @@ def coefficients_from_inverse_dynamics(dynamics, q, dq, ddq) -> tuple[np.ndarray
 
 
 def torques(m, c, g, sdot, sddot) -> np.ndarray:
-    """The torques along the path, ``tau = mu sddot + nu sdot² + gamma`` (5.6), shape (n, 3).
+    """The torques along the path, ``tau = mu sddot + nu sdot² + gamma`` (5.3), thesis (5.6), shape (n, 3).
 
     >>> torques([[1.0, 0, 0]], [[0, 2.0, 0]], [[0, 0, 3.0]], [2.0], [5.0]).tolist()
     [[5.0, 8.0, 3.0]]
@@ -149,9 +150,10 @@ def torques(m, c, g, sdot, sddot) -> np.ndarray:
 
 
 def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray]:
-    """Bounds ``alpha(s, sdot) <= sddot <= beta(s, sdot)`` from the torque limits (5.9)-(5.11), (5.15)-(5.16).
+    """Bounds ``alpha(s, sdot) <= sddot <= beta(s, sdot)`` from the torque limits (5.5)-(5.6), thesis (5.9)-(5.11),
+    (5.15)-(5.16).
 
-    For joint ``i`` the limits ``tau_min <= mu_i sddot + nu_i sdot² + gamma_i <= tau_max`` (5.8) give
+    For joint ``i`` the limits ``tau_min <= mu_i sddot + nu_i sdot² + gamma_i <= tau_max`` (5.4) give
     ``(tau_min - nu_i sdot² - gamma_i) / mu_i <= sddot <= (tau_max - nu_i sdot² - gamma_i) / mu_i`` if
     ``mu_i > 0``, with the two ends exchanged if ``mu_i < 0``. ``alpha`` is the largest lower bound,
     ``beta`` the smallest upper bound. A joint with zero inertia along the path (``mu_i = 0``, common on a
@@ -161,7 +163,7 @@ def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np
     Parameters
     ----------
     m, c, g : array_like, shape (n, 3)
-        The coefficients ``mu``, ``nu``, ``gamma`` of (5.6).
+        The coefficients ``mu``, ``nu``, ``gamma`` of (5.3).
     sdot : array_like, shape (n,) or scalar
         Pseudo-velocity.
     tau_min, tau_max : float or array_like (3,)
@@ -194,7 +196,8 @@ def acceleration_bounds(m, c, g, sdot, tau_min, tau_max) -> tuple[np.ndarray, np
 
 
 def bound_lines(m, c, g, tau_min, tau_max) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The per-joint bounds as lines in ``x = sdot²``: ``beta_i = aU_i + b_i x``, ``alpha_i = aL_i + b_i x`` (5.15).
+    """The per-joint bounds as lines in ``x = sdot²``: ``beta_i = aU_i + b_i x``, ``alpha_i = aL_i + b_i x`` (5.7),
+    thesis (5.15).
 
     Returns ``(aU, aL, b)``, each (n, 3). Zero-inertia joints get ``aU = +inf``, ``aL = -inf``,
     ``b = 0`` (they never bind ``sddot``; :func:`zero_inertia_cap` caps ``x`` for them).
@@ -223,7 +226,7 @@ def zero_inertia_cap(m, c, g, tau_min, tau_max) -> np.ndarray:
 
 
 def vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
-    """The velocity limit curve in ``x = sdot²``, in closed form at every ``s`` (5.17).
+    """The velocity limit curve in ``x = sdot²``, in closed form at every ``s`` (5.8), thesis (5.17).
 
     The admissible ``x`` at one ``s`` is where every lower bound is below every upper bound,
     ``alpha_i(x) <= beta_j(x)`` for all pairs ``(i, j)``: a linear inequality in ``x`` per pair. With the
@@ -258,7 +261,7 @@ def vlc_squared(m, c, g, tau_min, tau_max) -> np.ndarray:
 
 
 def interval_sddot(s, sdot) -> np.ndarray:
-    """The constant pseudo-acceleration of every interval, ``(sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.29).
+    """The constant pseudo-acceleration of every interval, ``(sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.11), thesis (5.29).
 
     >>> interval_sddot([0.0, 1.0, 2.0], [0.0, 2.0, 0.0]).tolist()
     [2.0, -2.0]
@@ -268,7 +271,8 @@ def interval_sddot(s, sdot) -> np.ndarray:
 
 
 def time_from_nodes(s, sdot) -> np.ndarray:
-    """Time stamps with constant pseudo-acceleration per interval, ``Δt = 2 Δs / (sdot_k + sdot_{k+1})`` (5.30).
+    """Time stamps with constant pseudo-acceleration per interval, ``Δt = 2 Δs / (sdot_k + sdot_{k+1})`` (5.11),
+    thesis (5.30).
 
     >>> time_from_nodes([0.0, 1.0, 2.0], [0.0, 2.0, 0.0]).tolist()
     [0.0, 1.0, 2.0]
@@ -282,7 +286,7 @@ def time_from_nodes(s, sdot) -> np.ndarray:
 # ====================================================================== bound to a grid
 @dataclass(frozen=True, eq=False)
 class PathDynamics:
-    """The dynamics (5.6) of a robot along a joint path at the nodes ``s``, with the torque limits.
+    """The dynamics (5.3), thesis (5.6) of a robot along a joint path at the nodes ``s``, with the torque limits.
 
     Build it with :meth:`on` (given nodes) or :meth:`on_grid` (``n + 1`` equally spaced nodes).
 
@@ -293,7 +297,7 @@ class PathDynamics:
     q, dq, ddq : numpy.ndarray, shape (N, 3)
         ``f``, ``f'`` and ``f''`` of the joint path at the nodes.
     mu, nu, gamma : numpy.ndarray, shape (N, 3)
-        The coefficients of (5.6).
+        The coefficients of (5.3).
     tau_min, tau_max : numpy.ndarray, shape (3,)
         The torque limits.
     path : JointPath or None
@@ -371,11 +375,11 @@ class PathDynamics:
         return self.mu, self.nu, self.gamma
 
     def torques(self, sdot, sddot) -> np.ndarray:
-        """(5.6) at the nodes for pseudo-velocities ``sdot`` and accelerations ``sddot``."""
+        """(5.3), thesis (5.6) at the nodes for pseudo-velocities ``sdot`` and accelerations ``sddot``."""
         return torques(self.mu, self.nu, self.gamma, sdot, sddot)
 
     def bounds(self, sdot) -> tuple[np.ndarray, np.ndarray]:
-        """``(alpha, beta)`` at the nodes for pseudo-velocities ``sdot`` (5.9)-(5.16)."""
+        """``(alpha, beta)`` at the nodes for pseudo-velocities ``sdot`` (5.5)-(5.6), thesis (5.9)-(5.16)."""
         return acceleration_bounds(self.mu, self.nu, self.gamma, sdot, self.tau_min, self.tau_max)
 
     @cached_property
@@ -390,7 +394,7 @@ class PathDynamics:
 
     @cached_property
     def vlc_squared(self) -> np.ndarray:
-        """The VLC in ``x = sdot²`` at the nodes (5.17)."""
+        """The VLC in ``x = sdot²`` at the nodes (5.8), thesis (5.17)."""
         return vlc_squared(self.mu, self.nu, self.gamma, self.tau_min, self.tau_max)
 
     @property
@@ -399,7 +403,8 @@ class PathDynamics:
         return np.sqrt(self.vlc_squared)
 
     def node_torques(self, sdot) -> tuple[np.ndarray, np.ndarray]:
-        """Torques at the nodes with each interval's constant pseudo-acceleration (5.29), and those accelerations.
+        """Torques at the nodes with each interval's constant pseudo-acceleration (5.11), thesis (5.29), and those
+        accelerations.
 
         Node ``k`` takes the acceleration of the interval that starts there, the last node that of the
         last interval.
@@ -410,7 +415,7 @@ class PathDynamics:
 
 # ====================================================================== in one call
 def path_dynamics(robot: DeltaRobot, joint_path, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The coefficients of the dynamics along the path, ``tau = mu sddot + nu sdot² + gamma`` (5.6).
+    """The coefficients of the dynamics along the path, ``tau = mu sddot + nu sdot² + gamma`` (5.3), thesis (5.6).
 
     ``mu = M(f) f'``, ``nu = M(f) f'' + C(f, f') f'`` and ``gamma = G(f)``, from the batched
     :func:`~deltacourse.dynamics.mass_matrix`, :func:`~deltacourse.dynamics.coriolis_matrix`
@@ -448,7 +453,7 @@ def path_dynamics(robot: DeltaRobot, joint_path, s) -> tuple[np.ndarray, np.ndar
 
 
 def velocity_limit_curve(robot: DeltaRobot, path, s, tau_max=None) -> np.ndarray:
-    """The velocity limit curve: the largest admissible pseudo-velocity at each ``s`` (5.17).
+    """The velocity limit curve: the largest admissible pseudo-velocity at each ``s`` (5.8), thesis (5.17).
 
     Above it no pseudo-acceleration satisfies all torque limits (``alpha > beta``). Computed in closed
     form per ``s`` from the pairwise conditions ``alpha_i <= beta_j`` and the zero-inertia joints.

@@ -9,7 +9,7 @@ module provides
   either through waypoints (:meth:`CartesianPath.from_waypoints`) or from an analytic curve
   (:meth:`CartesianPath.from_function`);
 * :class:`JointPath` -- the same path in joint space, ``q = f(s)`` (5.1), with the derivatives
-  ``f'`` and ``f''`` that turn the equations of motion into the path dynamics (5.2)-(5.6).
+  ``f'`` and ``f''`` that turn the equations of motion into the path dynamics (5.2)-(5.3), thesis (5.2)-(5.6).
 
 How the arc-length parameterization is built
 --------------------------------------------
@@ -362,7 +362,7 @@ class JointPath:
       ``P'' = J f'' + (dJ/ds) f'``; ``(dJ/ds) f'`` is the robot's velocity-product term
       ``Jdot thetadot`` evaluated with ``thetadot = f'``.
 
-    Then ``qdot = f' sdot`` (5.2) and ``qddot = f'' sdot² + f' sddot`` (5.3).
+    Then ``qdot = f' sdot`` (5.2) and ``qddot = f'' sdot² + f' sddot`` (5.2), thesis (5.3).
 
     Examples
     --------

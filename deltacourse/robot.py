@@ -495,7 +495,8 @@ class DeltaRobot:
 
     # ------------------------------------------------------------------ dynamics (App. A.1)
     def inverse_dynamics(self, theta, dtheta, ddtheta) -> np.ndarray:
-        """Joint torques from Codourey's virtual-work model, ``tau = M thetaddot + C thetadot + G`` (A.13).
+        """Joint torques from Codourey's virtual-work model, ``tau = M thetaddot + C thetadot + G`` (3.5), thesis
+        (A.13).
 
         See :func:`deltacourse.dynamics.inverse_dynamics`.
         """

@@ -8,28 +8,28 @@ equations. These become the equality constraints of a finite-dimensional optimiz
 
 The pieces, with the thesis' equation numbers:
 
-* discrete Lagrangian by the midpoint rule (5.49), (5.60)::
+* discrete Lagrangian by the midpoint rule (5.20), thesis (5.49), (5.60)::
 
       ℒ_d(q_k, q_{k+1}) = h ℒ((q_k + q_{k+1}) / 2, (q_{k+1} - q_k) / h)
 
-* discrete forces for a control held constant on ``[t_k, t_{k+1}]`` (5.50), (5.61)::
+* discrete forces for a control held constant on ``[t_k, t_{k+1}]`` (5.21)::
 
-      f^-_k = f^+_k = (h / 2) u_k
+      F^-_k = F^+_k = (h / 2) u_k
 
-* forced DEL equations at the interior nodes ``k = 1 .. n-1`` (5.52), (5.65)::
+* forced DEL equations at the interior nodes ``k = 1 .. n-1`` (5.22)::
 
-      D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k = 0
+      D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + F^+_{k-1} + F^-_k = 0
 
-* discrete Legendre transforms (5.55), (5.56)::
+* discrete Legendre transforms (5.25)::
 
-      p_k     =  D2 ℒ_d(q_{k-1}, q_k) + f^+_{k-1}
-      p_{k-1} = -D1 ℒ_d(q_{k-1}, q_k) - f^-_{k-1}
+      p_k     =  D2 ℒ_d(q_{k-1}, q_k) + F^+_{k-1}
+      p_{k-1} = -D1 ℒ_d(q_{k-1}, q_k) - F^-_{k-1}
 
 * boundary conditions: the discrete momenta at the ends equal the continuous ones,
-  ``p = dL/dqdot`` (5.57), (5.58), (5.66), (5.67)::
+  ``p = dL/dqdot`` (5.27)::
 
-      D2 ℒ(q_0, qdot_0) + D1 ℒ_d(q_0, q_1) + f^-_0 = 0
-      -D2 ℒ(q_n, qdot_n) + D2 ℒ_d(q_{n-1}, q_n) + f^+_{n-1} = 0
+      D2 ℒ(q_0, qdot_0) + D1 ℒ_d(q_0, q_1) + F^-_0 = 0
+      -D2 ℒ(q_n, qdot_n) + D2 ℒ_d(q_{n-1}, q_n) + F^+_{n-1} = 0
 
   (the plain-text thesis lost the minus sign of the second one).
 

@@ -1,8 +1,8 @@
 """The discretization of DMOC (thesis §5.3.1-5.3.3): discrete Lagrangian, forces, DEL equations, momenta.
 
 Everything here is the mechanics of one system, independent of any optimization: the midpoint
-discrete Lagrangian (5.60) and forces (5.61), the forced discrete Euler-Lagrange equations (5.52)
-with the boundary conditions (5.57)-(5.58), the discrete Legendre transforms (5.55)-(5.56), and
+discrete Lagrangian (5.20), thesis (5.60) and forces (5.21), the forced discrete Euler-Lagrange equations (5.22)
+with the boundary conditions (5.27), the discrete Legendre transforms (5.25), and
 their numeric use: residuals of a given motion, node velocities, the discrete inverse dynamics and
 a forward integrator. :class:`DiscreteMechanics` compiles them once per Lagrangian.
 """
@@ -40,9 +40,9 @@ Lagrangian = Callable[[Any, Any], Any]
 
 # ============================================================================ the discretization
 def discrete_lagrangian(lagrangian: Lagrangian, qk, qk1, h):
-    """Midpoint-rule discrete Lagrangian ``ℒ_d = h ℒ((q_k + q_{k+1})/2, (q_{k+1} - q_k)/h)`` (5.60).
+    """Midpoint-rule discrete Lagrangian ``ℒ_d = h ℒ((q_k + q_{k+1})/2, (q_{k+1} - q_k)/h)`` (5.20), thesis (5.60).
 
-    It approximates the action ``int ℒ dt`` over one time step ``[t_k, t_k + h]`` (5.49).
+    It approximates the action ``int ℒ dt`` over one time step ``[t_k, t_k + h]`` (5.20).
 
     Parameters
     ----------
@@ -68,9 +68,9 @@ def discrete_lagrangian(lagrangian: Lagrangian, qk, qk1, h):
 
 
 def discrete_forces(u, h) -> tuple:
-    """Left and right discrete forces ``f^-_k = f^+_k = (h/2) u_k`` of a constant control (5.61).
+    """Left and right discrete forces ``F^-_k = F^+_k = (h/2) u_k`` of a constant control (5.21), thesis (5.61).
 
-    They approximate the virtual work ``int u . dq dt ~ f^-_k . dq_k + f^+_k . dq_{k+1}`` (5.50),
+    They approximate the virtual work ``int u . dq dt ~ F^-_k . dq_k + F^+_k . dq_{k+1}`` (5.21),
     splitting the impulse ``h u_k`` of the step equally between its two end nodes.
 
     Examples
@@ -85,9 +85,9 @@ def discrete_forces(u, h) -> tuple:
 def discrete_forces_trapezoid(u_k, u_k1, h) -> tuple:
     """Discrete forces of a control given at the nodes, by the trapezoidal rule.
 
-    A variant of (5.61) (the thesis mentions the trapezoidal rule as an alternative, §5.3.4):
+    A variant of (5.21), thesis (5.61) (the thesis mentions the trapezoidal rule as an alternative, §5.3.4):
     with ``u`` linear between the node values ``u_k`` and ``u_{k+1}``, the trapezoidal rule
-    gives ``f^-_k = (h/2) u_k`` and ``f^+_k = (h/2) u_{k+1}``, so the DEL equation at node ``k``
+    gives ``F^-_k = (h/2) u_k`` and ``F^+_k = (h/2) u_{k+1}``, so the DEL equation at node ``k``
     involves only ``u_k``: ``... + ((h_{k-1} + h_k)/2) u_k = 0``. Unlike interval controls this
     has no alternating ("checkerboard") control mode (see :func:`solve_fixed_nodes`).
 
@@ -118,7 +118,7 @@ class DiscreteMechanics:
     mass : casadi.Function
         ``d^2L/dqdot^2 (q, qdot)``, the mass matrix.
     Ld : casadi.Function
-        ``ℒ_d(q_k, q_{k+1}, h)``, the discrete Lagrangian (5.60).
+        ``ℒ_d(q_k, q_{k+1}, h)``, the discrete Lagrangian (5.20), thesis (5.60).
     D1Ld, D2Ld : casadi.Function
         Its gradients with respect to ``q_k`` and ``q_{k+1}``.
     D1Ld_jac : casadi.Function
@@ -147,7 +147,7 @@ class DiscreteMechanics:
 
     @cached_property
     def del_function(self) -> ca.Function:
-        """``r(q_{k-1}, q_k, q_{k+1}, h_{k-1}, h_k, u_{k-1}, u_k)``: the forced DEL residual (5.52)."""
+        """``r(q_{k-1}, q_k, q_{k+1}, h_{k-1}, h_k, u_{k-1}, u_k)``: the forced DEL residual (5.22), thesis (5.52)."""
         qa, qb, qc = self._sym("q_prev"), self._sym("q"), self._sym("q_next")
         ha, hb = ca.SX.sym("h_prev"), ca.SX.sym("h")
         ua, ub = self._sym("u_prev"), self._sym("u")
@@ -156,20 +156,20 @@ class DiscreteMechanics:
 
     @cached_property
     def start_function(self) -> ca.Function:
-        """``r(q_0, q_1, h_0, u_0, qdot_0)``: the boundary condition at the start (5.57)."""
+        """``r(q_0, q_1, h_0, u_0, qdot_0)``: the boundary condition at the start (5.27), thesis (5.57)."""
         q0, q1, u0, v0 = self._sym("q0"), self._sym("q1"), self._sym("u0"), self._sym("qdot0")
         h0 = ca.SX.sym("h0")
         return ca.Function("start", [q0, q1, h0, u0, v0], [start_residual(self, q0, q1, h0, u0, v0)])
 
     @cached_property
     def end_function(self) -> ca.Function:
-        """``r(q_{n-1}, q_n, h_{n-1}, u_{n-1}, qdot_n)``: the boundary condition at the end (5.58)."""
+        """``r(q_{n-1}, q_n, h_{n-1}, u_{n-1}, qdot_n)``: the boundary condition at the end (5.27), thesis (5.58)."""
         qa, qn, ua, vn = self._sym("q_prev"), self._sym("qn"), self._sym("u_last"), self._sym("qdotn")
         ha = ca.SX.sym("h_last")
         return ca.Function("end", [qa, qn, ha, ua, vn], [end_residual(self, qa, qn, ha, ua, vn)])
 
     def residual_matrix(self, Q, U, H, qdot0=None, qdotn=None):
-        """All DMOC equality constraints at once, a ``dof x (n+1)`` matrix (5.64)-(5.67).
+        """All DMOC equality constraints at once, a ``dof x (n+1)`` matrix (the thesis' (5.64)-(5.67)).
 
         Column 0 is the start condition, columns ``1 .. n-1`` the DEL equations at the interior
         nodes (one mapped CasADi function), column ``n`` the end condition.
@@ -177,7 +177,7 @@ class DiscreteMechanics:
         Parameters
         ----------
         Q : ``dof x (n+1)`` matrix (DM or SX) of nodes
-        U : controls, ``dof x n`` (one per interval, the thesis' forces (5.61)) or
+        U : controls, ``dof x n`` (one per interval, the forces (5.21), thesis (5.61)) or
             ``dof x (n+1)`` (one per node, trapezoidal forces, see :func:`discrete_forces_trapezoid`)
         H : ``1 x n`` row of time steps
         qdot0, qdotn : velocities at the ends (zero: rest to rest)
@@ -203,16 +203,16 @@ class DiscreteMechanics:
             raise ValueError(f"U must have n = {n} or n + 1 columns, got {U.shape[1]}")
         half = ca.repmat(H, self.dof, 1) / 2
         if U.shape[1] == n + 1:
-            # trapezoid: f+_{k-1} = (h_{k-1}/2) u_k and f-_k = (h_k/2) u_k, i.e. (5.52) with
+            # trapezoid: F+_{k-1} = (h_{k-1}/2) u_k and F-_k = (h_k/2) u_k, i.e. (5.22) with
             # u_{k-1} and u_k both replaced by the node control u_k
             f_minus, f_plus = half * U[:, :n], half * U[:, 1:]
         else:
-            f_minus = f_plus = half * U  # (5.61)
-        first = p_start + d1[:, 0] + f_minus[:, 0]  # (5.57)
-        last = -p_end + d2[:, n - 1] + f_plus[:, n - 1]  # (5.58)
+            f_minus = f_plus = half * U  # (5.21)
+        first = p_start + d1[:, 0] + f_minus[:, 0]  # (5.27)
+        last = -p_end + d2[:, n - 1] + f_plus[:, n - 1]  # (5.27)
         if n < 2:
             return ca.horzcat(first, last)
-        mid = d2[:, : n - 1] + d1[:, 1:] + f_plus[:, : n - 1] + f_minus[:, 1:]  # (5.52)
+        mid = d2[:, : n - 1] + d1[:, 1:] + f_plus[:, : n - 1] + f_minus[:, 1:]  # (5.22)
         return ca.horzcat(first, mid, last)
 
 
@@ -304,9 +304,9 @@ def _result(x):
 
 
 def del_residual(system, q_prev, q, q_next, h_prev, h, u_prev, u):
-    """Forced discrete Euler-Lagrange equation at an interior node ``k`` (5.52).
+    """Forced discrete Euler-Lagrange equation at an interior node ``k`` (5.22), thesis (5.52).
 
-    ``D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + f^+_{k-1} + f^-_k``, zero along a discrete
+    ``D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + F^+_{k-1} + F^-_k``, zero along a discrete
     motion. ``h_prev``, ``u_prev`` belong to the interval ``[t_{k-1}, t_k]``, ``h``, ``u`` to
     ``[t_k, t_{k+1}]``.
 
@@ -339,10 +339,10 @@ def del_residual(system, q_prev, q, q_next, h_prev, h, u_prev, u):
 
 
 def start_residual(system, q0, q1, h0, u0, qdot0=None):
-    """Boundary condition at the start, ``D2 ℒ(q_0, qdot_0) + D1 ℒ_d(q_0, q_1) + f^-_0`` (5.57).
+    """Boundary condition at the start, ``D2 ℒ(q_0, qdot_0) + D1 ℒ_d(q_0, q_1) + F^-_0`` (5.27), thesis (5.57).
 
-    It says that the discrete momentum ``p_0 = -D1 ℒ_d(q_0, q_1) - f^-_0`` of the left Legendre
-    transform (5.56) equals the continuous momentum ``dL/dqdot`` at the prescribed initial
+    It says that the discrete momentum ``p_0 = -D1 ℒ_d(q_0, q_1) - F^-_0`` of the left Legendre
+    transform (5.25) equals the continuous momentum ``dL/dqdot`` at the prescribed initial
     velocity (zero by default: the motion starts at rest).
 
     Examples
@@ -359,10 +359,10 @@ def start_residual(system, q0, q1, h0, u0, qdot0=None):
 
 
 def end_residual(system, q_prev, qn, h, u, qdotn=None):
-    """Boundary condition at the end, ``-D2 ℒ(q_n, qdot_n) + D2 ℒ_d(q_{n-1}, q_n) + f^+_{n-1}`` (5.58).
+    """Boundary condition at the end, ``-D2 ℒ(q_n, qdot_n) + D2 ℒ_d(q_{n-1}, q_n) + F^+_{n-1}`` (5.27), thesis (5.58).
 
-    The discrete momentum ``p_n = D2 ℒ_d(q_{n-1}, q_n) + f^+_{n-1}`` of the right Legendre
-    transform (5.55) must equal ``dL/dqdot`` at the final velocity (zero: the motion ends at rest).
+    The discrete momentum ``p_n = D2 ℒ_d(q_{n-1}, q_n) + F^+_{n-1}`` of the right Legendre
+    transform (5.25) must equal ``dL/dqdot`` at the final velocity (zero: the motion ends at rest).
 
     Examples
     --------
@@ -408,8 +408,8 @@ def _as_motion(q, u, h, need_u: bool = True):
 def del_residuals(system, q, u, h, qdot0=None, qdotn=None) -> np.ndarray:
     """Evaluate every DMOC equality constraint along a discrete motion, shape ``(n+1, dof)``.
 
-    Row 0 is the start condition (5.57), rows ``1 .. n-1`` the forced DEL equations (5.52) at the
-    interior nodes, row ``n`` the end condition (5.58). All zero for a DMOC solution.
+    Row 0 is the start condition (5.27), thesis (5.57), rows ``1 .. n-1`` the forced DEL equations (5.22) at the
+    interior nodes, row ``n`` the end condition (5.27). All zero for a DMOC solution.
 
     Parameters
     ----------
@@ -434,12 +434,12 @@ def del_residuals(system, q, u, h, qdot0=None, qdotn=None) -> np.ndarray:
 
 
 def discrete_momenta(system, q, u, h) -> np.ndarray:
-    """Momenta at the nodes from the discrete Legendre transforms (5.55), (5.56), shape ``(n+1, dof)``.
+    """Momenta at the nodes from the discrete Legendre transforms (5.25), thesis (5.55), (5.56), shape ``(n+1, dof)``.
 
-    ``p_0 = -D1 ℒ_d(q_0, q_1) - f^-_0`` and ``p_k = D2 ℒ_d(q_{k-1}, q_k) + f^+_{k-1}`` for
+    ``p_0 = -D1 ℒ_d(q_0, q_1) - F^-_0`` and ``p_k = D2 ℒ_d(q_{k-1}, q_k) + F^+_{k-1}`` for
     ``k >= 1``; at an interior node the two transforms agree exactly when the DEL equation holds.
-    Node controls (``u`` of shape (n+1, dof)) use the trapezoidal forces ``f^-_k = (h_k/2) u_k``,
-    ``f^+_{k-1} = (h_{k-1}/2) u_k``.
+    Node controls (``u`` of shape (n+1, dof)) use the trapezoidal forces ``F^-_k = (h_k/2) u_k``,
+    ``F^+_{k-1} = (h_{k-1}/2) u_k``.
 
     Examples
     --------
@@ -496,8 +496,8 @@ def node_velocities(system, q, u, h) -> np.ndarray:
 def discrete_inverse_dynamics(system, q, h, qdot0=None, qdotn=None, controls: str = "interval") -> np.ndarray:
     """Controls that make a given discrete motion satisfy the DMOC constraints.
 
-    With the nodes ``q`` and the steps ``h`` fixed, (5.52), (5.57) and (5.58) are linear in the
-    controls. For interval controls (the thesis' (5.61)) there are ``n + 1`` equations per
+    With the nodes ``q`` and the steps ``h`` fixed, (5.22), (5.27), thesis (5.52), (5.57) and (5.58) are linear in the
+    controls. For interval controls ((5.21), the thesis' (5.61)) there are ``n + 1`` equations per
     coordinate for ``n`` unknowns,
     ``(h_{k-1}/2) u_{k-1} + (h_k/2) u_k = -(D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}))``,
     solved in the least-squares sense (exactly when the motion is consistent). For node controls
@@ -541,14 +541,14 @@ def discrete_inverse_dynamics(system, q, h, qdot0=None, qdotn=None, controls: st
         return b / weight[:, None]
     a = np.zeros((n + 1, n))
     idx = np.arange(n)
-    a[idx, idx] += ha / 2  # f^-_k enters node k
-    a[idx + 1, idx] += ha / 2  # f^+_k enters node k+1
+    a[idx, idx] += ha / 2  # F^-_k enters node k
+    a[idx + 1, idx] += ha / 2  # F^+_k enters node k+1
     u, *_ = np.linalg.lstsq(a, b, rcond=None)
     return u
 
 
 def integrate_del(lagrangian, q0, q1, h: float, n: int, forces=None) -> np.ndarray:
-    """March the forced DEL equations (5.52): a variational integrator.
+    """March the forced DEL equations (5.22), thesis (5.52): a variational integrator.
 
     Given ``q_{k-1}`` and ``q_k``, Newton's method solves
     ``D2 ℒ_d(q_{k-1}, q_k) + D1 ℒ_d(q_k, q_{k+1}) + (h/2)(u_{k-1} + u_k) = 0`` for ``q_{k+1}``.

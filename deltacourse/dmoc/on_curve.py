@@ -89,7 +89,7 @@ def _step_coefficients(sys: DiscreteMechanics, q: np.ndarray, hg: np.ndarray):
 
 
 def _residual_matrix_fixed(sys: DiscreteMechanics, q: np.ndarray, coef, U, H):
-    """The DMOC constraints (5.52), (5.57), (5.58) on fixed nodes from the step coefficients."""
+    """The DMOC constraints (5.22), (5.27), thesis (5.52), (5.57), (5.58) on fixed nodes from the step coefficients."""
     (a1, b1, c1), (a2, b2, c2) = coef
     dof = q.shape[1]
     Hd = ca.repmat(H, dof, 1)
@@ -113,8 +113,8 @@ def solve_fixed_nodes(
     """Minimum-time DMOC with the configurations fixed: only controls and time steps are free.
 
     The core of :func:`deltacourse.trajectory.dmoc` with ``nodes="fixed"``. Unknowns ``u_k``
-    (``n x dof``, ``|u_i| <= u_max_i``) and ``h_k`` (``n``); constraints (5.52) at the interior
-    nodes and (5.57), (5.58) for rest at both ends, ``dof (n+1)`` equations for ``(dof+1) n``
+    (``n x dof``, ``|u_i| <= u_max_i``) and ``h_k`` (``n``); constraints (5.22), thesis (5.52) at the interior
+    nodes and (5.27) for rest at both ends, ``dof (n+1)`` equations for ``(dof+1) n``
     unknowns.
 
     Parameters
@@ -133,8 +133,8 @@ def solve_fixed_nodes(
     h_bounds : (float, float), optional
         Bounds of every step; default ``(min(h_guess) / 100, 100 max(h_guess))``.
     controls : {"interval", "node"}
-        ``"interval"`` (default): one control per interval with ``f^-_k = f^+_k = (h/2) u_k``
-        (5.61), as in the thesis. ``"node"``: one control per node with trapezoidal forces
+        ``"interval"`` (default): one control per interval with ``F^-_k = F^+_k = (h/2) u_k``
+        (5.21), as in the thesis. ``"node"``: one control per node with trapezoidal forces
         (:func:`discrete_forces_trapezoid`); the bounds then hold at the nodes.
     ipopt_options : mapping, optional
 
@@ -296,9 +296,9 @@ def solve_on_path(
 
     The holonomic constraint ``q_k = f(s_k)`` replaces the configurations by one unknown each, the
     path parameter ``s_k`` of node ``k`` (``s_0`` and ``s_n`` stay at the ends). Unknowns: the interior
-    ``s_k``, the interval controls ``u_k`` (``|u_i| <= u_max_i``, forces (5.61)) and one common time
+    ``s_k``, the interval controls ``u_k`` (``|u_i| <= u_max_i``, forces (5.21), thesis (5.61)) and one common time
     step ``h`` (``equal_steps=True``, the thesis' unknown ``h``) or a step per interval. Constraints:
-    the forced DEL equations (5.65) and the boundary conditions (5.66), (5.67) for rest at both
+    the forced DEL equations (5.22) and the boundary conditions (5.27) for rest at both
     ends. Objective: ``sum h``. Because the step is common, the nodes crowd where the motion is slow
     (tight curves, the ends) without anybody placing them there.
 

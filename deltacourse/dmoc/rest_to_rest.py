@@ -38,14 +38,14 @@ def solve_rest_to_rest(
     equal_steps: bool = True,
     ipopt_options: Mapping | None = None,
 ) -> DMOCSolution:
-    """Optimal rest-to-rest motion of a Lagrangian system by DMOC (5.46)-(5.61).
+    """Optimal rest-to-rest motion of a Lagrangian system by DMOC (the thesis' (5.46)-(5.61)).
 
     Unknowns: the interior nodes ``q_1 .. q_{n-1}``, the controls ``u_0 .. u_{n-1}`` (one per
     interval, ``|u_i| <= u_max_i``) and, for the time-optimal problem, the time step(s).
-    Constraints: the forced DEL equations (5.52) at ``k = 1 .. n-1`` and the boundary conditions
-    (5.57), (5.58) with zero velocity at both ends, ``dof (n+1)`` equations in all.
+    Constraints: the forced DEL equations (5.22), thesis (5.52) at ``k = 1 .. n-1`` and the boundary conditions
+    (5.27) with zero velocity at both ends, ``dof (n+1)`` equations in all.
     Objective: ``sum h`` (``objective="time"``) or the midpoint-rule effort
-    ``C_d = h |u_k|^2`` summed over the intervals (5.53), (5.54), (5.59) with ``h = duration / n``
+    ``C_d = h |u_k|^2`` summed over the intervals (the thesis' (5.53), (5.54), (5.59)) with ``h = duration / n``
     fixed (``objective="effort"``).
 
     Scaling: controls are optimized as ``u / u_max``, time steps as ``h / h_ref`` with
@@ -271,7 +271,7 @@ def _rest_to_rest_guess(p: _RestToRest, initial_guess):
 
 def _rest_to_rest_nlp(p: _RestToRest):
     """The decision variables (the interior nodes as displacements from ``q0``, the controls, the
-    step(s)), the scaled objective and the scaled DEL residuals (5.52), (5.57), (5.58)."""
+    step(s)), the scaled objective and the scaled DEL residuals (5.22), (5.27), thesis (5.52), (5.57), (5.58)."""
     n, dof = p.n, p.dof
     n_h = (1 if p.equal_steps else n) if p.objective == "time" else 0
     var = Variables.of(dq=((dof, n - 1), p.q_scale[:, None]), u=((dof, n), p.u_max[:, None]), h=((1, n_h), p.h_ref))

@@ -55,7 +55,7 @@ class DMOCSolution:
     objective : str
         ``"time"`` or ``"effort"``.
     controls : str
-        ``"interval"`` (``u`` has n rows, constant on each interval, (5.61)) or ``"node"``
+        ``"interval"`` (``u`` has n rows, constant on each interval, (5.21), thesis (5.61)) or ``"node"``
         (``u`` has n+1 rows, trapezoidal forces; :func:`solve_fixed_nodes` only).
     s : (n+1,) or None
         :func:`solve_on_path` only: the path parameters of the nodes,

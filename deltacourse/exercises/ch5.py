@@ -2,8 +2,8 @@
 the feasible set of one interval.
 
 The velocity limit curve is the package's (``_vlc_reference``), the feasible set of an interval is
-decided by the package's torques (5.6) (:func:`deltacourse.path_dynamics.torques`), the interval forces solve the
-package's DMOC conditions (:func:`deltacourse.dmoc.del_residuals`) interval by interval; the
+decided by the package's torques (5.3), thesis (5.6) (:func:`deltacourse.path_dynamics.torques`), the
+interval forces solve the package's DMOC conditions (:func:`deltacourse.dmoc.del_residuals`) interval by interval; the
 bang-bang carriage, the Bellman step and the joint-velocity cap are closed forms the package has no
 function for.
 """
@@ -43,7 +43,8 @@ __all__ = [
 
 
 def _vlc_reference(m, c, g, tau_max) -> float:
-    """``sdot_max`` at one ``s`` (5.17): the package's velocity limit curve for one set of coefficients."""
+    """``sdot_max`` at one ``s`` (5.8), thesis (5.17): the package's velocity limit curve for one set of
+    coefficients."""
     tm = np.broadcast_to(np.asarray(tau_max, dtype=float), (3,))
     x = vlc_squared(m, c, g, -tm, tm)
     return float(np.sqrt(x[0]))
@@ -51,7 +52,7 @@ def _vlc_reference(m, c, g, tau_max) -> float:
 
 @_checked
 def check_vlc_point(vlc_point, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``vlc_point(m, c, g, tau_max) -> sdot_max``: the velocity limit curve at one ``s`` (5.17).
+    """Check ``vlc_point(m, c, g, tau_max) -> sdot_max``: the velocity limit curve at one ``s`` (5.8), thesis (5.17).
 
     ``m``, ``c``, ``g`` are the three coefficients of ``tau = m sddot + c sdot² + g`` (arrays of shape
     (3,), every ``m_i`` non-zero), ``tau_max`` the symmetric torque limit; the function returns the largest
@@ -129,7 +130,7 @@ def check_vlc_point(vlc_point, *, seed: int = 0, raise_on_failure: bool = False)
 
 @_checked
 def check_bellman_step(bellman_step, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``bellman_step(cost_next, stage) -> (cost_here, best_next)``: one stage of (5.31).
+    """Check ``bellman_step(cost_next, stage) -> (cost_here, best_next)``: one stage of (5.15), thesis (5.31).
 
     ``stage[a, b]`` is the cost of going from velocity index ``a`` at node ``k`` to index ``b`` at node
     ``k + 1`` (``inf``: inadmissible), ``cost_next[b]`` the cost-to-go at node ``k + 1``. The function
@@ -354,19 +355,19 @@ def _carriage(mass: float) -> DiscreteMechanics:
 def _interval_forces_reference(mass: float, q: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, float]:
     """Interval forces from the start condition and the DEL equations, and the end condition's residual.
 
-    The conditions are the package's, :func:`deltacourse.dmoc.del_residuals`: row 0 the start (5.57),
-    row ``k`` the DEL equation (5.52) at node ``k``, the last row the end (5.58). Without forces they
-    leave the residuals ``free``; the forces (5.61) of the controls add ``f^+_{k-1} + f^-_k`` at node
+    The conditions are the package's, :func:`deltacourse.dmoc.del_residuals`: row 0 the start (5.27), thesis (5.57),
+    row ``k`` the DEL equation (5.22) at node ``k``, the last row the end (5.27). Without forces they
+    leave the residuals ``free``; the forces (5.21) of the controls add ``F^+_{k-1} + F^-_k`` at node
     ``k``, so that node ``k``'s condition, solved for ``u_k``, gives the forces one after the other.
     """
     carriage = _carriage(float(mass))
     free = del_residuals(carriage, q, np.zeros(len(h)), h)[:, 0]
     f_minus, f_plus = discrete_forces(1.0, np.asarray(h, dtype=float))  # the forces of a unit control
     u = np.empty(len(h))
-    u[0] = -free[0] / f_minus[0]  # (5.57): free_0 + f^-_0 u_0 = 0
-    for k in range(1, len(h)):  # (5.52): free_k + f^+_{k-1} u_{k-1} + f^-_k u_k = 0
+    u[0] = -free[0] / f_minus[0]  # (5.27): free_0 + F^-_0 u_0 = 0
+    for k in range(1, len(h)):  # (5.22): free_k + F^+_{k-1} u_{k-1} + F^-_k u_k = 0
         u[k] = -(free[k] + f_plus[k - 1] * u[k - 1]) / f_minus[k]
-    return u, float(del_residuals(carriage, q, u, h)[-1, 0])  # (5.58) with rest at the end
+    return u, float(del_residuals(carriage, q, u, h)[-1, 0])  # (5.27) with rest at the end
 
 
 @_checked
@@ -375,9 +376,9 @@ def check_interval_forces(interval_forces, *, seed: int = 0, raise_on_failure: b
 
     A carriage ``L = m qdot^2 / 2`` passes the fixed nodes ``q`` (``n + 1`` positions in m) with the
     time steps ``h`` (``n``, in s), starting at rest. The function returns the force ``u_k`` (N) of
-    every interval that satisfies the start condition (5.57) and the forced DEL equations (5.52) with
-    the thesis' discrete forces ``f^-_k = f^+_k = (h_k / 2) u_k`` (5.61), computed interval by interval
-    from the start, and the residual of the end condition (5.58) for rest at the end,
+    every interval that satisfies the start condition (5.27), thesis (5.57) and the forced DEL equations (5.22) with
+    the thesis' discrete forces ``F^-_k = F^+_k = (h_k / 2) u_k`` (5.21), computed interval by interval
+    from the start, and the residual of the end condition (5.27) for rest at the end,
     ``m (q_n - q_{n-1}) / h_{n-1} + (h_{n-1} / 2) u_{n-1}`` in N s (zero when the steps fit the nodes).
     Hidden cases: 8 random carriages, nodes and steps (3 to 12 intervals). Relative tolerance 1e-9
     (of the largest force; the residual of the largest impulse).
@@ -468,9 +469,9 @@ def check_interval_forces(interval_forces, *, seed: int = 0, raise_on_failure: b
 
 
 def _interval_torques(m, c, g, ds, b) -> np.ndarray:
-    """The torques (5.6) at both ends of an interval with ``b = (sdot_k², sdot_{k+1}²)``, shape (2, 3).
+    """The torques (5.3), thesis (5.6) at both ends of an interval with ``b = (sdot_k², sdot_{k+1}²)``, shape (2, 3).
 
-    The pseudo-acceleration is the interval's constant ``a = (b_{k+1} - b_k) / (2 Δs)`` (5.29).
+    The pseudo-acceleration is the interval's constant ``a = (b_{k+1} - b_k) / (2 Δs)`` (5.11).
     """
     b = np.asarray(b, dtype=float)
     a = (b[1] - b[0]) / (2.0 * ds)
@@ -530,10 +531,10 @@ def check_interval_feasible_set(interval_feasible, *, seed: int = 0, raise_on_fa
     """Check ``interval_feasible(m, c, g, ds, tau_max, b) -> bool``: is ``b`` in the interval's feasible set?
 
     One interval of the path, of length ``ds`` (m), with the coefficients ``m``, ``c``, ``g`` of
-    ``tau = m sddot + c sdot² + g`` (5.6) at its two ends (arrays of shape (2, 3): row 0 the start,
+    ``tau = m sddot + c sdot² + g`` (5.3), thesis (5.6) at its two ends (arrays of shape (2, 3): row 0 the start,
     row 1 the end), a symmetric torque limit ``tau_max`` (N m) and a point ``b = (b_k, b_{k+1})`` of
     squared pseudo-velocities (m²/s²). The function returns True if the point is feasible: both
-    ``b`` non-negative and, with the interval's constant ``a = (b_{k+1} - b_k) / (2 ds)`` (5.29), all
+    ``b`` non-negative and, with the interval's constant ``a = (b_{k+1} - b_k) / (2 ds)`` (5.11), all
     six torques ``m a + c b + g`` (three joints, two ends) within ``[-tau_max, tau_max]``. Hidden
     cases: 40 random intervals and points, none within 1e-4 of the limit from the boundary; the
     answers must agree exactly.

@@ -1,7 +1,7 @@
 """Checks of chapter 6, SPPTO: the generalized force, the size of the program, separating lines, the cost.
 
 The generalized force is :func:`deltacourse.sppto.generalized_force`; the counts of unknowns and
-constraints, the line constraints (6.13)-(6.14) and the objective (6.19) are small closed forms
+constraints, the line constraints (6.5), thesis (6.13)-(6.14) and the objective (6.4) are small closed forms
 that the tests compare with the program :func:`deltacourse.sppto.sppto` builds and solves.
 """
 
@@ -34,7 +34,7 @@ __all__ = ["check_generalized_force", "check_unknown_count", "check_separating_l
 
 @_checked
 def check_generalized_force(generalized_force, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``generalized_force(robot, p, tau) -> F`` (3,): the torques as a force on the plate (6.17).
+    """Check ``generalized_force(robot, p, tau) -> F`` (3,): the torques as a force on the plate (6.3), thesis (6.17).
 
     In the plate coordinates of SPPTO the joint torques ``tau`` (N m) act as the generalized force
     ``F = (d theta / dP)^T tau = J^{-T} tau`` in N, where ``J = robot.jacobian(theta)`` at
@@ -175,7 +175,7 @@ def check_unknown_count(unknown_count, *, seed: int = 0, raise_on_failure: bool 
             ),
             (
                 k > 0 and a[0] in (u + n * k, u - n * k),
-                "a line a . x = b with a = (cos phi, sin phi) has two unknowns, phi and b.",
+                "a line e . P = d with e = (cos psi, sin psi) has two unknowns, psi and d.",
             ),
             (a[0] == u - n + 1, "every interval has its own time step h_k (one common h is the equal_steps variant)."),
             (
@@ -286,7 +286,8 @@ def _separating_cases(seed: int) -> list[_Case]:
 
 @_checked
 def check_separating_line(separates, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``separates(a, b, segment, obstacle, clearance) -> bool``: the line constraints of SPPTO (6.13)-(6.14).
+    """Check ``separates(a, b, segment, obstacle, clearance) -> bool``: the line constraints of SPPTO (6.5), thesis
+    (6.13)-(6.14).
 
     ``a`` is the unit normal ``n_kj`` (2,) and ``b`` the offset ``d_kj`` in m of the separating line
     ``n_kj . x = d_kj``, ``segment`` a (2, 2) array of the end points ``P, Q`` (rows), ``obstacle`` a
@@ -384,7 +385,7 @@ def _path_cost_reference(points, h, weight_length, weight_time) -> float:
 
 @_checked
 def check_path_cost(path_cost, *, seed: int = 0, raise_on_failure: bool = False) -> CheckResult:
-    """Check ``path_cost(points, h, weight_length, weight_time) -> J``: the objective (6.19).
+    """Check ``path_cost(points, h, weight_length, weight_time) -> J``: the objective (6.4), thesis (6.19).
 
     ``points`` are the ``n + 1`` nodes, an ``(n + 1, 3)`` array in m; ``h`` the ``n`` time steps in s,
     or one number, the common step of ``equal_steps=True``. ``J = weight_length * (length of the

@@ -27,7 +27,8 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
 
     ``M`` is the model's mass matrix (3 x 3) at ``theta``, ``c = Ĉ thetadot + Ĝ`` (3,) its velocity and
     gravity terms, ``ref = (theta_ref, dtheta_ref, ddtheta_ref)``, ``kp`` and ``kd`` gain matrices;
-    ``tau = M (thetaddot_ref - K_d errdot - K_p err) + c`` with the tracking error ``err = theta - theta_ref``. Hidden cases:
+    ``tau = M (thetaddot_ref - K_d errdot - K_p err) + c`` with the tracking error ``err = theta - theta_ref``.
+    Hidden cases:
     mass matrices of the D4-500 at random states, random references near them, diagonal and full
     gains. Tolerance 1e-9 N m + 1e-9 relative.
 
@@ -68,7 +69,9 @@ def check_computed_torque(law, *, seed: int = 0, raise_on_failure: bool = False)
             f"M = {_fmt(M, 5)}, c = {_fmt(cg)} N m, ref = {_fmt(ref)}, theta = {_fmt(th)} rad, "
             f"dtheta = {_fmt(dth)} rad/s, kp = {_fmt(kp)}, kd = {_fmt(kd)}"
         )
-        cases.append(_Case((M, cg, ref, th, dth, kp, kd), label, _computed_torque_reference(M, cg, ref, th, dth, kp, kd)))
+        cases.append(
+            _Case((M, cg, ref, th, dth, kp, kd), label, _computed_torque_reference(M, cg, ref, th, dth, kp, kd))
+        )
 
     def compare(got, case):
         M, cg, ref, th, dth, kp, kd = case.args

@@ -1,6 +1,7 @@
 """The Delta robot in a physics engine (MuJoCo): the course's model checked, what its hypothesis costs, plans run.
 
-Every torque of the course comes from Codourey's model (course §3.1, thesis App. A.1): the forearms' inertia neglected, each
+Every torque of the course comes from Codourey's model (course §3.1, thesis App. A.1): the forearms' inertia
+neglected, each
 forearm's mass split between elbow and plate. This subpackage builds the robot a second time, as a
 multibody model in MuJoCo, a simulator that the course did not write, in two versions:
 ``forearms="lumped"`` (Codourey's masses, which must reproduce the course's equations) and

@@ -2,8 +2,8 @@
 
 The classical pipeline first plans a geometric path (ch. 4) and then times it (ch. 5). Chapter 6 of
 the thesis does both at once: the DMOC problem of §5.3 is written with the plate position as the
-configuration, ``q = P`` (6.18), so that the nodes of the discrete motion *are* the path, and the
-obstacles enter as inequality constraints (6.4)-(6.5). One NLP then decides where the path goes, how
+configuration, ``q = P`` (the thesis' (6.18)), so that the nodes of the discrete motion *are* the path, and the
+obstacles enter as inequality constraints (the thesis' (6.4)-(6.5)). One NLP then decides where the path goes, how
 fast it is traversed and which torques drive it.
 
 The discrete problem solved here (``n`` intervals, nodes ``P_0 = start .. P_n = goal``)
@@ -14,14 +14,14 @@ The discrete problem solved here (``n`` intervals, nodes ``P_0 = start .. P_n = 
       V(P) = m_nt g P_z - m_arm g r_Gb sum_i sin(theta_i(P)),
 
   the lumped-mass energies of :mod:`deltacourse.dynamics` expressed through the inverse
-  kinematics (:func:`cartesian_lagrangian`). Its midpoint discretization (6.16) and the derivatives
+  kinematics (:func:`cartesian_lagrangian`). Its midpoint discretization (6.2), thesis (6.16) and the derivatives
   ``D1 ℒ_d``, ``D2 ℒ_d`` come from :func:`deltacourse.dmoc.discretize`.
 * **Generalized forces.** The motor torques do the virtual work
   ``tau . delta theta = tau . (d theta/dP) delta P``, so in P-coordinates they act as the generalized
-  force ``F = (d theta/dP)^T tau``. With the midpoint rule, (6.17), the matrix is evaluated at the
+  force ``F = (d theta/dP)^T tau``. With the midpoint rule, (6.3), the matrix is evaluated at the
   interval's midpoint ``Pbar_k = (P_k + P_{k+1}) / 2`` and the discrete forces are
-  ``f^-_k = f^+_k = (h_k / 2) (d theta/dP)^T(Pbar_k) u_k`` (:func:`generalized_force`).
-* **Constraints** (6.6)-(6.14): the forced discrete Euler-Lagrange equations at the interior nodes,
+  ``F^-_k = F^+_k = (h_k / 2) (d theta/dP)^T(Pbar_k) u_k`` (:func:`generalized_force`).
+* **Constraints** (the thesis' (6.6)-(6.14)): the forced discrete Euler-Lagrange equations at the interior nodes,
   the discrete Legendre boundary conditions for rest at both ends (both from
   :meth:`deltacourse.dmoc.DiscreteMechanics.residual_matrix`, fed with the transformed forces),
   ``|u_i| <= tau_max``, every node inside the workspace box of Table 3.1 (for the D4-500 the whole
@@ -42,7 +42,7 @@ The discrete problem solved here (``n`` intervals, nodes ``P_0 = start .. P_n = 
   distance ``delta`` (the clearance) from the convex obstacle, so the constraint is neither
   conservative nor leaky. ``avoid="nodes"`` keeps one line per node instead (the node-only
   formulation, to show what goes wrong), ``avoid="none"`` drops the obstacles.
-* **Objective** (6.19): ``Phi = w_len sum_k |P_{k+1} - P_k| + w_time sum_k h_k``, the length smoothed as
+* **Objective** (6.4): ``Phi = w_len sum_k |P_{k+1} - P_k| + w_time sum_k h_k``, the length smoothed as
   ``sqrt(|d|^2 + eps^2)`` with ``eps = 1e-4 m`` (the reported ``length`` is the exact one).
 
 Scaling: positions in units of 0.1 m, torques as ``u / tau_max``, time steps as ``h / 0.01 s`` (the
@@ -71,14 +71,14 @@ method for comparison) and :func:`certify`, which judges any solution the same w
 The modules
 -----------
 ================  ==========================================================================
-``model``         the mechanics: :func:`cartesian_lagrangian`, :func:`cartesian_mechanics` (6.16),
-                  :func:`generalized_force` (6.17) and its inverse
+``model``         the mechanics: :func:`cartesian_lagrangian`, :func:`cartesian_mechanics` (6.2),
+                  :func:`generalized_force` (6.3) and its inverse
 ``problem``       :class:`SPPTOProblem` (the checked arguments), :class:`SPPTOGuess`,
                   :class:`SPPTOSolution` and the checks of a returned solution
 ``guesses``       :func:`initial_path`, :func:`resample_polyline`, :func:`thesis_guesses`,
                   :func:`path_guesses`, the guess of one solve, the separating lines' start
 ``program``       the NLP: decision vector by name (``p``, ``tau``, ``h``, ``phi``, ``d``), constraints
-                  (6.6)-(6.14), objective (6.19), the cache of built solvers, the IPOPT call
+                  (the thesis' (6.6)-(6.14)), objective (6.4), the cache of built solvers, the IPOPT call
 ``solve``         :func:`sppto` (check, guess, solve, read), :func:`refine`, :func:`continuation`
 ``multistart``    :func:`multi_start`, :class:`MultiStartResult`
 ``twostep``       :func:`two_step`, :func:`fillet_polyline`, :class:`TwoStepSolution`

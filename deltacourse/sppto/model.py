@@ -1,8 +1,9 @@
 """The Delta robot's mechanics with the plate position as the configuration, ``q = P`` (thesis §6.2).
 
 * :func:`cartesian_lagrangian` -- ``ℒ(P, Pdot) = T - V`` through the inverse kinematics ``theta = ik(P)``;
-* :func:`cartesian_mechanics` -- its midpoint discretization (6.16), from :func:`deltacourse.dmoc.discretize`;
-* :func:`generalized_force` -- the torques as forces on the plate coordinates, ``(d theta/dP)^T tau`` (6.17),
+* :func:`cartesian_mechanics` -- its midpoint discretization (6.2), thesis (6.16), from
+:func:`deltacourse.dmoc.discretize`;
+* :func:`generalized_force` -- the torques as forces on the plate coordinates, ``(d theta/dP)^T tau`` (6.3),
   and its inverse, the torques of given forces;
 * one interval's terms in the DEL equations of its two end nodes, the piece the NLP is assembled from;
 * the reachability margin of the leg closure (3.2), for robots whose workspace box is not entirely
@@ -71,7 +72,8 @@ def cartesian_lagrangian(robot: DeltaRobot, p, pdot):
 
 @lru_cache(maxsize=16)
 def cartesian_mechanics(robot: DeltaRobot) -> DiscreteMechanics:
-    """The midpoint discretization (6.16) of :func:`cartesian_lagrangian`, via :func:`deltacourse.dmoc.discretize`.
+    """The midpoint discretization (6.2), thesis (6.16) of :func:`cartesian_lagrangian`, via
+    :func:`deltacourse.dmoc.discretize`.
 
     Cached per robot (the Lagrangian callable is built once, so ``discretize``'s own cache hits too).
     """
@@ -80,7 +82,7 @@ def cartesian_mechanics(robot: DeltaRobot) -> DiscreteMechanics:
 
 @lru_cache(maxsize=16)
 def _force_function(robot: DeltaRobot) -> ca.Function:
-    """CasADi ``force(P_a, P_b, tau) = (d theta/dP)^T(Pbar) tau`` of one interval (6.17)."""
+    """CasADi ``force(P_a, P_b, tau) = (d theta/dP)^T(Pbar) tau`` of one interval (6.3), thesis (6.17)."""
     _, jinv_f = _kinematics(robot)
     pa, pb, u = ca.SX.sym("pa", 3), ca.SX.sym("pb", 3), ca.SX.sym("u", 3)
     return ca.Function("force", [pa, pb, u], [jinv_f((pa + pb) / 2).T @ u])
@@ -89,11 +91,12 @@ def _force_function(robot: DeltaRobot) -> ca.Function:
 @lru_cache(maxsize=16)
 def _interval_terms(robot: DeltaRobot) -> ca.Function:
     """CasADi ``e(z)`` of one interval, ``z = (P_k, P_{k+1}, u_k, h_k)`` (10 numbers): its terms in the
-    forced DEL equations of its two end nodes, ``(D1 ℒ_d + f^-_k, D2 ℒ_d + f^+_k)`` (6 numbers, (6.16)-(6.17)).
+    forced DEL equations of its two end nodes, ``(D1 ℒ_d + F^-_k, D2 ℒ_d + F^+_k)`` (6 numbers, (6.2)-(6.3), thesis
+    (6.16)-(6.17)).
 
-    The equation (6.8) of an interior node ``k`` is the sum of the last three terms of interval ``k - 1``
+    The equation (the thesis' (6.8)) of an interior node ``k`` is the sum of the last three terms of interval ``k - 1``
     and the first three of interval ``k``. At rest the momentum ``dℒ/dPdot`` is zero, so the boundary
-    conditions (6.9)-(6.12) are the first three terms of the first interval and the last three of the
+    conditions (the thesis' (6.9)-(6.12)) are the first three terms of the first interval and the last three of the
     last one. Common subexpressions are merged: the inverse kinematics of the midpoint enters the
     discrete Lagrangian and the force.
     """
@@ -106,11 +109,12 @@ def _interval_terms(robot: DeltaRobot) -> ca.Function:
 
 
 def generalized_force(robot: DeltaRobot, p_a, p_b, tau) -> np.ndarray:
-    """Generalized force of the motor torques on the interval ``[P_a, P_b]``, ``(d theta/dP)^T(Pbar) tau`` (6.17).
+    """Generalized force of the motor torques on the interval ``[P_a, P_b]``, ``(d theta/dP)^T(Pbar) tau`` (6.3),
+    thesis (6.17).
 
     Virtual work: ``tau . delta theta = tau . (d theta/dP) delta P``, so the torques act on the plate
     coordinates as ``F = (d theta/dP)^T tau``; the midpoint rule evaluates ``d theta/dP`` at
-    ``Pbar = (P_a + P_b) / 2``. The discrete forces are then ``f^-_k = f^+_k = (h_k / 2) F``.
+    ``Pbar = (P_a + P_b) / 2``. The discrete forces are then ``F^-_k = F^+_k = (h_k / 2) F``.
 
     Parameters
     ----------

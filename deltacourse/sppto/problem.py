@@ -147,11 +147,11 @@ class SPPTOSolution:
     tau : (n, 3) joint torques, constant on each interval, N m.
     h : (n,) time steps, s.
     length : float
-        Exact length of the polyline through the nodes (6.2), m.
+        Exact length of the polyline through the nodes (6.4), thesis (6.2), m.
     total_time : float
         ``sum(h)``, s.
     cost : float
-        ``weight_length * length + weight_time * total_time`` (6.19).
+        ``weight_length * length + weight_time * total_time`` (6.4).
     converged : bool
         IPOPT reported success and the returned point passed the checks (segments collision-free,
         ``|tau| <= tau_max``, inside the box).
@@ -206,7 +206,7 @@ class SPPTOSolution:
 
     @property
     def forces(self) -> np.ndarray:
-        """Generalized forces ``(d theta/dP)^T(Pbar_k) tau_k`` of the intervals, ``(n, 3)``, N (6.17)."""
+        """Generalized forces ``(d theta/dP)^T(Pbar_k) tau_k`` of the intervals, ``(n, 3)``, N (6.3), thesis (6.17)."""
         return generalized_force(self.problem.robot, self.points[:-1], self.points[1:], self.tau)
 
     def velocities(self) -> np.ndarray:
@@ -219,7 +219,7 @@ class SPPTOSolution:
         return CartesianPath.from_waypoints(_distinct(self.points), self.problem.robot, name="SPPTO nodes")
 
     def summary(self) -> str:
-        """One line: status, length, time, cost Φ (6.19)."""
+        """One line: status, length, time, cost Φ (6.4), thesis (6.19)."""
         return (
             f"{'converged' if self.converged else 'FAILED'} ({self.message}, {self.iterations} it): "
             f"length {self.length:.5f} m, time {self.total_time:.5f} s, Φ {self.cost:.5f}"
@@ -274,7 +274,7 @@ def _make_solution(
 
 
 def _max_residual(robot: DeltaRobot, points: np.ndarray, tau: np.ndarray, h: np.ndarray) -> float:
-    """Largest DMOC equality residual (6.8)-(6.12) of a motion, kg m/s (NaN if it cannot be evaluated)."""
+    """Largest DMOC equality residual (the thesis' (6.8)-(6.12)) of a motion, kg m/s (NaN if it cannot be evaluated)."""
     try:
         f = generalized_force(robot, points[:-1], points[1:], tau)
         r = cartesian_mechanics(robot).residual_matrix(ca.DM(points.T), ca.DM(f.T), ca.DM(h).T)

@@ -1,6 +1,7 @@
-"""The nonlinear program of SPPTO (6.6)-(6.19): its unknowns, constraints and objective, built once and solved.
+"""The nonlinear program of SPPTO (the thesis' (6.6)-(6.19)): its unknowns, constraints and objective, built once and
+solved.
 
-The decision vector (6.18) is a :class:`deltacourse.nlp.Variables` layout, :func:`_variables`; the
+The decision vector (the thesis' (6.18)) is a :class:`deltacourse.nlp.Variables` layout, :func:`_variables`; the
 solver works on each block divided by its scale, so that its numbers are near one:
 
 =======  ==================  ===========  ===================================================
@@ -9,14 +10,14 @@ block    shape               scale        what
 ``p``    3 x (n-1)           0.1 m        the interior nodes ``P_1 .. P_{n-1}`` (columns)
 ``tau``  3 x n               ``tau_max``  the torques ``u_k``, constant on each interval
 ``h``    1 x n (1 x 1)       0.01 s       the time steps (one common ``h`` with ``equal_steps``)
-``phi``  n_obst x n_lines    1 rad        the angles of the separating lines' normals
-``d``    n_obst x n_lines    0.1 m        the lines' offsets, ``n . x = d``
+``phi``  n_obst x n_lines    1 rad        the angles psi of the separating lines' normals
+``d``    n_obst x n_lines    0.1 m        the lines' offsets, ``e . P = d``
 =======  ==================  ===========  ===================================================
 
 ``n_lines`` is ``n`` (one line per segment), ``n - 1`` (per interior node, ``avoid="nodes"``) or 0.
 
 Everything a user moves is a *parameter* of the NLP (:func:`_parameters`): start and goal, the
-clearance, the two weights of (6.19) and each obstacle's :attr:`~deltacourse.planning.Shape.rounded_hull`
+clearance, the two weights of (6.4), thesis (6.19) and each obstacle's :attr:`~deltacourse.planning.Shape.rounded_hull`
 (its corners, or a disc's centre, and a radius). So one built solver serves every problem of the same
 *structure* -- ``n``, the number of hull points of each obstacle, ``equal_steps``, ``step_ratio``,
 ``avoid`` and IPOPT's options (:func:`_cached_nlp`): dragging an obstacle or a weight re-solves without
@@ -87,7 +88,7 @@ def _structure(problem: SPPTOProblem) -> tuple[int, ...]:
 
 
 def _parameters(structure: tuple[int, ...]) -> Variables:
-    """The NLP's parameters: start, goal, clearance, the weights of (6.19) and each obstacle's hull.
+    """The NLP's parameters: start, goal, clearance, the weights of (6.4), thesis (6.19) and each obstacle's hull.
 
     Obstacle ``j`` is ``hull_j`` (its ``m_j`` hull points as columns) and ``radius_j``.
     """
@@ -119,7 +120,8 @@ def _n_lines(n: int, avoid: str) -> int:
 
 
 def _variables(robot: DeltaRobot, n: int, n_obstacles: int, equal_steps: bool, avoid: str) -> Variables:
-    """The layout of the decision vector (6.18): names, shapes and scales of its blocks (module docstring)."""
+    """The layout of the decision vector (the thesis' (6.18)): names, shapes and scales of its blocks (module
+    docstring)."""
     lines = (n_obstacles, _n_lines(n, avoid))
     return Variables.of(
         p=((3, n - 1), _P_SCALE),
@@ -169,9 +171,9 @@ def _build(
     """The SPPTO NLP for one problem structure, the rest its parameters (:func:`_parameters`).
 
     ``structure`` holds the number of hull points of each obstacle (:func:`_structure`). Constraints in
-    this order: the forced DEL equations and the boundary conditions for rest (6.8)-(6.12), summed from
+    this order: the forced DEL equations and the boundary conditions for rest (the thesis' (6.8)-(6.12)), summed from
     the intervals' terms (:class:`_Intervals`), the reachability margin (only where the box is not
-    entirely reachable), the separating lines (6.13)-(6.14), the step ratio. Objective (6.19).
+    entirely reachable), the separating lines (6.5), thesis (6.13)-(6.14), the step ratio. Objective (6.4).
     """
     t0 = time.perf_counter()
     variables = _variables(robot, n, len(structure), equal_steps, avoid)
@@ -204,7 +206,8 @@ def _build(
 # ============================================================================ the DEL equations, interval by interval
 @dataclass(frozen=True, eq=False)
 class _Intervals:
-    """The forced DEL equations and rest conditions (6.8)-(6.12) as sums of the intervals' terms, and their
+    """The forced DEL equations and rest conditions (the thesis' (6.8)-(6.12)) as sums of the intervals' terms, and
+    their
     derivatives by the chain rule.
 
     The unknowns of interval ``k`` are ``z_k = (P_k, P_{k+1}, u_k, h_k)``, its terms ``e(z_k)``
@@ -352,11 +355,12 @@ def _reachability(robot: DeltaRobot, Q) -> list[tuple]:
 
 
 def _separating_lines(obstacle: tuple, Q, phi, d, clearance, avoid: str) -> list[tuple]:
-    """One obstacle's lines ``n . x = d``, ``n = (cos phi, sin phi)`` (6.13)-(6.14), as ``g >= 0`` in cm.
+    """One obstacle's lines ``e . P = d``, ``e = (cos psi, sin psi)`` (6.5), thesis (6.13)-(6.14), as ``g >= 0``
+    in cm; ``phi`` holds the angles psi.
 
-    Both ends of each segment (or each interior node) at least ``clearance`` on the side ``n``
-    points to, the obstacle on the other: ``n . x <= d`` for all its points, that is ``d >= n . p_j + r``
-    for each point ``p_j`` of its rounded hull ``obstacle = (points, r)`` (its support terms,
+    Both ends of each segment (or each interior node) at least ``clearance`` on the side ``e``
+    points to, the obstacle on the other: ``e . P <= d`` for all its points, that is ``d >= e . o + r``
+    for each point ``o`` of its rounded hull ``obstacle = (points, r)`` (its support terms,
     :func:`deltacourse.planning.hull_support_terms`).
     """
     points, radius = obstacle

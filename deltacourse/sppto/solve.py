@@ -38,14 +38,15 @@ def sppto(
     side: str = "left",
     label: str = "",
 ) -> SPPTOSolution:
-    """Plan and time a rest-to-rest motion around obstacles in one DMOC problem (thesis ch. 6, (6.6)-(6.19)).
+    """Plan and time a rest-to-rest motion around obstacles in one DMOC problem (thesis ch. 6, its (6.6)-(6.19)).
 
-    Unknowns (6.18): the interior nodes ``P_1 .. P_{n-1}``, the torques ``u_k`` of the intervals, the
+    Unknowns (the thesis' (6.18)): the interior nodes ``P_1 .. P_{n-1}``, the torques ``u_k`` of the intervals, the
     time steps ``h_k`` (one common ``h`` with ``equal_steps``) and one separating line per segment and
     obstacle. Constraints: forced DEL equations with the Cartesian Lagrangian and the forces
-    ``(h_k/2)(d theta/dP)^T(Pbar_k) u_k`` (6.8), boundary conditions for rest (6.9)-(6.12),
-    ``|u| <= tau_max`` (6.7), the workspace box, obstacle avoidance on every segment (6.13)-(6.14).
-    Objective (6.19): ``weight_length * length + weight_time * time``. The formulation is explained in
+    ``(h_k/2)(d theta/dP)^T(Pbar_k) u_k`` (the thesis' (6.8)), boundary conditions for rest (the thesis' (6.9)-(6.12)),
+    ``|u| <= tau_max`` (the thesis' (6.7)), the workspace box, obstacle avoidance on every segment (6.5), thesis
+    (6.13)-(6.14).
+    Objective (6.4): ``weight_length * length + weight_time * time``. The formulation is explained in
     :mod:`deltacourse.sppto`, the unknowns and their scaling in :mod:`deltacourse.sppto.program`.
 
     Parameters
@@ -68,7 +69,7 @@ def sppto(
     clearance : float
         Minimum distance of the path from every obstacle, m.
     weight_length, weight_time : float
-        Weights of (6.19); both 1 in the thesis.
+        Weights of (6.4); both 1 in the thesis.
     equal_steps : bool
         One common time step (the thesis' ``h``) instead of one per interval.
     ipopt_options : mapping, optional

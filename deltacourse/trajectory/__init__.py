@@ -1,13 +1,13 @@
 """Time-optimal motion along a given path (thesis ch. 5): phase plane, dynamic programming, DMOC.
 
 The path is fixed, ``q = f(s)`` with ``s`` the arc length of the plate's path; only the timing
-``s(t)`` is free. With ``qdot = f' sdot`` and ``qddot = f'' sdot² + f' sddot`` (5.2)-(5.3) the
+``s(t)`` is free. With ``qdot = f' sdot`` and ``qddot = f'' sdot² + f' sddot`` (5.2), thesis (5.2)-(5.3) the
 equations of motion ``tau = M qddot + C qdot + G`` become, along the path,
 
-    tau = mu(s) sddot + nu(s) sdot² + gamma(s),   mu = M f',  nu = M f'' + C(q, f') f',  gamma = G      (5.6)
+    tau = mu(s) sddot + nu(s) sdot² + gamma(s),   mu = M f',  nu = M f'' + C(q, f') f',  gamma = G      (5.3)
 
 and every torque limit ``tau_min <= tau_i <= tau_max`` turns into a bound on the pseudo-acceleration,
-``alpha(s, sdot) <= sddot <= beta(s, sdot)`` (5.9)-(5.11), (5.15)-(5.16). Where the bounds cross, ``alpha = beta``,
+``alpha(s, sdot) <= sddot <= beta(s, sdot)`` (5.5)-(5.6). Where the bounds cross, ``alpha = beta``,
 lies the velocity limit curve (VLC, 5.17): no admissible motion is faster.
 
 Methods (all return a :class:`Trajectory`):

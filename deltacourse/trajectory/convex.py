@@ -1,16 +1,16 @@
 """The time-optimal timing of a path as a convex program (Verscheure, Demeulenaere, Swevers, De Schutter, Diehl 2009).
 
-With ``b = sdot²`` and ``a = sddot`` as the unknowns, the dynamics along the path (5.6) are linear,
+With ``b = sdot²`` and ``a = sddot`` as the unknowns, the dynamics along the path (5.3), thesis (5.6) are linear,
 ``tau = mu a + nu b + gamma``, and so is the kinematic relation ``db/ds = 2 a``. On the grid of
 :func:`~deltacourse.trajectory.phase_plane` -- ``n + 1`` nodes, a constant ``a_k`` per interval, the
 torque limits at both ends of every interval -- every constraint is linear in ``(b, a)``:
 
-    b_{k+1} - b_k = 2 a_k Δs_k,                                       (5.29)
+    b_{k+1} - b_k = 2 a_k Δs_k,                                       (5.11)
     tau_min <= mu_k a_k + nu_k b_k + gamma_k <= tau_max,
     tau_min <= mu_{k+1} a_k + nu_{k+1} b_{k+1} + gamma_{k+1} <= tau_max,
     b_k >= 0,  b_0 = b_n = 0,
 
-and the traversal time (5.30), ``T(b) = sum_k 2 Δs_k / (sqrt(b_k) + sqrt(b_{k+1}))``, is convex in ``b``:
+and the traversal time (5.11), ``T(b) = sum_k 2 Δs_k / (sqrt(b_k) + sqrt(b_{k+1}))``, is convex in ``b``:
 the square root is concave, the sum of two concave functions is concave and positive, and ``1/x`` is
 convex and decreasing on ``x > 0``, so their composition is convex. The problem is a convex program;
 every local optimum is the global one: the exact optimum of the discrete model that the phase-plane
@@ -81,7 +81,8 @@ def _scales(pd: PathDynamics) -> tuple[np.ndarray, float, float, float]:
 
 
 def _kinematic_rows(ds: np.ndarray, b_ref: float, a_ref: float):
-    """The ``n`` relations (5.29), ``(b_{k+1} - b_k - 2 Δs_k a_k) / b_ref = 0``, as COO triplets ``(rows, cols, vals)``.
+    """The ``n`` relations (5.11), thesis (5.29), ``(b_{k+1} - b_k - 2 Δs_k a_k) / b_ref = 0``, as COO triplets
+    ``(rows, cols, vals)``.
 
     The unknowns are ``z = (b_1, ..., b_{n-1}, a_0, ..., a_{n-1})``, scaled; ``b_0 = b_n = 0`` are constants
     and have no column.
@@ -100,7 +101,7 @@ def _torque_rows(n: int, k, w, joint, m, c, g, limits, scales: tuple[float, floa
     """Torque limits at points inside intervals, one row per point and joint, as COO triplets and bounds.
 
     A point at the fraction ``w`` of interval ``k`` has ``b = (1 - w) b_k + w b_{k+1}`` (``b`` is linear
-    in ``s`` when ``a_k`` is constant, (5.29)), so joint ``i``'s torque (5.6) there,
+    in ``s`` when ``a_k`` is constant, (5.11), thesis (5.29)), so joint ``i``'s torque (5.3) there,
     ``mu_i a_k + nu_i ((1 - w) b_k + w b_{k+1}) + gamma_i``, is linear in the unknowns; ``w = 0`` and
     ``w = 1`` are the interval's two nodes. ``m, c, g`` are ``mu_i, nu_i, gamma_i`` at the points (one
     value per row), ``limits = (tau_min, tau_max)`` (3,) each; every row is divided by its ``tau_max_i``.
@@ -146,10 +147,11 @@ def _matrix(blocks, shape) -> ca.DM:
 
 
 def _time_objective(ds: np.ndarray, b_ref: float, t_ref: float) -> ca.Function:
-    """The traversal time (5.30) of the scaled ``b_1 ... b_{n-1}``, divided by ``t_ref`` (``b_0 = b_n = 0``)."""
+    """The traversal time (5.11), thesis (5.30) of the scaled ``b_1 ... b_{n-1}``, divided by ``t_ref`` (``b_0 = b_n
+    = 0``)."""
     zs = ca.SX.sym("z", len(ds) - 1)
     root = ca.sqrt(b_ref * ca.vertcat(0.0, zs, 0.0))
-    return ca.Function("time", [zs], [ca.sum1(2.0 * ds / (root[:-1] + root[1:])) / t_ref])  # (5.30)
+    return ca.Function("time", [zs], [ca.sum1(2.0 * ds / (root[:-1] + root[1:])) / t_ref])  # (5.11)
 
 
 def _solve(name: str, objective: ca.Function, A: ca.DM, bounds, z0: np.ndarray, warm: dict | None = None):
@@ -182,7 +184,7 @@ def _program(pd: PathDynamics):
 
     The unknowns are ``z = (b_1, ..., b_{n-1}, a_0, ..., a_{n-1})``; ``b_0 = b_n = 0`` are constants,
     so that ``sqrt`` is never differentiated at zero. Scales: :func:`_scales`. The constraints are
-    ``lbg <= A z <= ubg`` with a constant sparse matrix ``A`` (rows: the ``n`` relations (5.29), then the
+    ``lbg <= A z <= ubg`` with a constant sparse matrix ``A`` (rows: the ``n`` relations (5.11), thesis (5.29), then the
     ``6 n`` torque limits, joint by joint, at the start and the end of every interval); only the
     objective is nonlinear.
     """
@@ -202,9 +204,9 @@ def convex_topp(robot: DeltaRobot, path, n: int = 200, tau_max=None, dynamics=No
     """Time-optimal timing along a path as a convex program (Verscheure et al. 2009), solved by IPOPT.
 
     The same discrete model as :func:`~deltacourse.trajectory.phase_plane`: ``n + 1`` equally spaced
-    nodes, a constant pseudo-acceleration per interval (5.29), the torques (5.6) within their limits
+    nodes, a constant pseudo-acceleration per interval (5.11), thesis (5.29), the torques (5.3) within their limits
     at both ends of every interval, rest at both ends. In the variables ``b = sdot²`` (nodes) and
-    ``a = sddot`` (intervals) the constraints are linear and the time (5.30)
+    ``a = sddot`` (intervals) the constraints are linear and the time (5.11)
     ``sum_k 2 Δs_k / (sqrt(b_k) + sqrt(b_{k+1}))`` is convex, so the nonlinear program that CasADi
     hands to IPOPT, with exact first and second derivatives, has one optimum: the exact optimum of the
     phase plane's discrete model, which the sweep of :func:`~deltacourse.trajectory.phase_plane` can

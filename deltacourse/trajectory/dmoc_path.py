@@ -210,15 +210,15 @@ def _solve_fixed(
     ipopt_options: Mapping | None = None,
     controls: str = "interval",
 ) -> DMOCSolution:
-    """Time-optimal motion of the Delta robot along a given path by DMOC (§5.3.5, (5.62)-(5.67)).
+    """Time-optimal motion of the Delta robot along a given path by DMOC (§5.3.5, (5.1), (5.27), thesis (5.62)-(5.67)).
 
-    The configurations are fixed, ``q_k = f(s_k)`` (joint angles on the path, (5.62)); the
+    The configurations are fixed, ``q_k = f(s_k)`` (joint angles on the path, (5.1)); the
     unknowns are the torques ``u_k`` (``n x 3``, constant per interval) and the time steps ``h_k``
-    (``n``, free, positive). Equality constraints: the forced DEL equations (5.65) at the ``n - 1``
-    interior nodes and the boundary conditions (5.66), (5.67) for rest at both ends:
+    (``n``, free, positive). Equality constraints: the forced DEL equations (5.22) at the ``n - 1``
+    interior nodes and the boundary conditions (5.27) for rest at both ends:
     ``3 (n - 1) + 6 = 3n + 3`` equations for ``4n`` unknowns, so ``n - 3`` degrees of freedom
     remain for the objective ``sum h`` (the problem needs ``n >= 3``). Torque bounds
-    ``|u_i| <= tau_max_i`` (5.64). The Lagrangian is
+    ``|u_i| <= tau_max_i`` (the thesis' (5.64)). The Lagrangian is
     :func:`deltacourse.dynamics.lagrangian_symbolic`. With ``controls="node"`` there are
     ``3 (n + 1)`` torques, the same ``3 (n + 1)`` equations and ``n`` degrees of freedom.
 

@@ -2,7 +2,7 @@
 
 The state is the pseudo-velocity at each node, on a grid of ``n_v`` values; a transition between
 neighbouring nodes moves with constant pseudo-acceleration and is admissible when the torques meet
-their limits at both ends. Bellman's recursion (5.31) runs backward from rest at the end.
+their limits at both ends. Bellman's recursion (5.15), thesis (5.31) runs backward from rest at the end.
 :func:`bellman` and :func:`velocity_grid` are shared with :func:`~deltacourse.trajectory.dp_joint`.
 """
 
@@ -50,7 +50,7 @@ def _reachable_peak(robot, jp, n, tmax):
 
 
 def bellman(stage_cost, n_s: int, n_v: int):
-    """Backward Bellman recursion (5.31) over the stages; ``stage_cost(k)`` is the (n_v, n_v) cost of
+    """Backward Bellman recursion (5.15), thesis (5.31) over the stages; ``stage_cost(k)`` is the (n_v, n_v) cost of
     going from velocity index a at node k to b at node k + 1 (``inf``: inadmissible). Rest at the end
     (index 0) and at the start. Returns the optimal index sequence or None."""
     cost_to_go = np.full(n_v, np.inf)
@@ -91,13 +91,13 @@ def dp_path(
     """Dynamic programming over the path parameter (Shin and McKay; thesis §5.2.1, Algorithm 4).
 
     The path is cut into ``n_s`` intervals (``n_s + 1`` nodes) and the pseudo-velocity into ``n_v``
-    values ``0 = sdot[1] < ... < sdot[n_v] = sdot_max`` (5.28). Between neighbouring nodes the
-    pseudo-acceleration is constant, ``sddot_k = (sdot_{k+1}² - sdot_k²) / (2 Δs)`` (5.29), and the
-    step takes ``Δt_k = 2 Δs / (sdot_k + sdot_{k+1})`` (5.30). A transition is admissible when the
-    torques (5.25) meet their limits at both ends of the interval (and the joint velocities theirs, if
-    given). The cost (5.24) is ``∫ (λ + (1 - λ) Σ_i u_i²) dt`` with ``u_i = tau_i / tau_max_i``
+    values ``0 = sdot[1] < ... < sdot[n_v] = sdot_max`` (the thesis' (5.28)). Between neighbouring nodes the
+    pseudo-acceleration is constant, ``sddot_k = (sdot_{k+1}² - sdot_k²) / (2 Δs)`` (5.11), thesis (5.29), and the
+    step takes ``Δt_k = 2 Δs / (sdot_k + sdot_{k+1})`` (5.11). A transition is admissible when the
+    torques (5.3) meet their limits at both ends of the interval (and the joint velocities theirs, if
+    given). The cost (5.14) is ``∫ (λ + (1 - λ) Σ_i u_i²) dt`` with ``u_i = tau_i / tau_max_i``
     (dimensionless torques; per interval ``Δt`` times ``λ`` plus ``(1 - λ)`` times the mean of
-    ``Σ u²`` at the two ends). Bellman's recursion (5.31) runs backward from rest at the end and is
+    ``Σ u²`` at the two ends). Bellman's recursion (5.15) runs backward from rest at the end and is
     vectorized over the ``n_v x n_v`` transitions of each stage.
 
     Rest at both ends: the first and the last interval start resp. end at ``sdot = 0`` (a step from
@@ -119,9 +119,9 @@ def dp_path(
         nearly straight stretches). The thesis' 5 m/s would cut off this model's optimum, which
         peaks at about 6 m/s on the examples.
     weight : float
-        ``λ`` in (5.24): 1 time-optimal, 0 minimal effort.
+        ``λ`` in (5.14): 1 time-optimal, 0 minimal effort.
     joint_velocity_max : float or array_like (3,), optional
-        Limit of ``|qdot_i|`` in rad/s (5.23); none by default.
+        Limit of ``|qdot_i|`` in rad/s (the thesis' (5.23)); none by default.
     tau_max : float or array_like (3,), optional
         Symmetric torque limit (default: the robot's).
 

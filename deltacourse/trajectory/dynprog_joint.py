@@ -1,9 +1,9 @@
 """Dynamic programming in joint space (Singh and Leu, with the thesis' modification; §5.2.2, App. A.3.2).
 
 One reference joint is the clock: its velocity at the nodes is the DP state and it moves with
-constant acceleration between nodes (5.40)-(5.41); the other joints cover their steps in the same
-time, either by (5.42) (``other_joints="thesis"``) or staying on the path. The reference is chosen
-by the joint selection criterion (5.44), :func:`select_reference_joint`.
+constant acceleration between nodes (5.16), thesis (5.40)-(5.41); the other joints cover their steps in the same
+time, either by (5.17) (``other_joints="thesis"``) or staying on the path. The reference is chosen
+by the joint selection criterion (5.18), :func:`select_reference_joint`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ __all__ = ["dp_joint", "select_reference_joint"]
 
 
 def select_reference_joint(robot: DeltaRobot, path, n: int = 50) -> tuple[int, np.ndarray]:
-    """The thesis' joint selection criterion (5.44) for Singh and Leu's dynamic programming.
+    """The thesis' joint selection criterion (5.18), thesis (5.44) for Singh and Leu's dynamic programming.
 
     Among the non-stationary joints take the one with the smallest sum of absolute differences
     between successive joint angles at the ``n + 1`` nodes, ``Σ_k |q_i[k+1] - q_i[k]|`` -- provided
@@ -63,7 +63,7 @@ def select_reference_joint(robot: DeltaRobot, path, n: int = 50) -> tuple[int, n
 
 
 def _criterion(q: np.ndarray) -> tuple[int, np.ndarray]:
-    """(5.44) on the joint angles ``q`` at the nodes: the reference joint (1-based) and the sums."""
+    """(5.18), thesis (5.44) on the joint angles ``q`` at the nodes: the reference joint (1-based) and the sums."""
     steps = np.abs(np.diff(q, axis=0))
     sums = steps.sum(axis=0)
     moving = ~np.any(steps < 1e-9, axis=0)
@@ -90,19 +90,19 @@ def dp_joint(
 
     One reference joint ``i`` is the clock. At the ``n_s + 1`` nodes its angles ``q_i[k]`` are known
     from the path and its velocity is the DP state; between two nodes it moves with constant
-    acceleration (5.40), so a step takes (5.41)
+    acceleration (5.16), thesis (5.40), so a step takes (5.16)
 
         Δt_k = 2 (q_i[k+1] - q_i[k]) / (qdot_i[k] + qdot_i[k+1]).
 
     Every other joint must cover its own step in the same ``Δt_k``. Two ways to make it do so
     (``other_joints``):
 
-    * ``"thesis"`` (default), the thesis' (5.42): every joint moves with constant acceleration in
+    * ``"thesis"`` (default), the thesis' rule (5.17), its (5.42): every joint moves with constant acceleration in
       ``Δt_k``. It arrives at node ``k + 1`` with its velocity on the path, ``f_m' sdot_{k+1}``
       (``sdot = qdot_i / f_i'``), so it must leave node ``k`` with
       ``qdot_m[k] = 2 (q_m[k+1] - q_m[k]) / Δt_k - qdot_m[k+1]`` and accelerate by
-      ``(qdot_m[k+1] - qdot_m[k]) / Δt_k`` (5.40). The torques (5.37) follow from the inverse
-      dynamics with these velocities and accelerations. In the first interval (5.42) would let the
+      ``(qdot_m[k+1] - qdot_m[k]) / Δt_k`` (5.16). The torques (the thesis' (5.37)) follow from the inverse
+      dynamics with these velocities and accelerations. In the first interval (5.17) would let the
       other joints leave the start with a velocity although the robot is at rest; there they stay
       on the path as with ``"path"``. Elsewhere ``qdot_m[k]`` is in general not the velocity
       ``f_m' sdot_k`` with which the joint arrived at node ``k`` from the interval before: the motion
@@ -113,7 +113,7 @@ def dp_joint(
       accelerations, ``qddot = f'' sdot² + f' sddot`` with ``sddot = (qddot_i - f_i'' sdot²) / f_i'``.
       No jumps, but where ``f_i'`` changes quickly the constant ``qddot_i`` forces a poor profile of
       ``sdot`` (chapter 5: +6.4 % on the spiral at 50 x 50 against +2.9 % for ``"thesis"``).
-    * ``"thesis-literal"``: (5.42) in every interval, the first one included, as the formula reads.
+    * ``"thesis-literal"``: (5.17) in every interval, the first one included, as the formula reads.
       The other joints then leave the start with a velocity although the robot is at rest: a
       relaxation that breaks the rest condition, offered only to study the thesis' numbers (with
       it the DP can come out below the phase-plane time on the same nodes). ``info["start_jump"]``
@@ -121,17 +121,17 @@ def dp_joint(
 
     The thesis' modification: the torques of *all* joints are checked at both ends of the interval,
     and the velocities of all joints against ``qdot_max``. The cost is the time; Bellman's recursion
-    (5.43) is vectorized over each stage's ``n_v x n_v`` transitions.
+    (5.15) is vectorized over each stage's ``n_v x n_v`` transitions.
 
     The velocity grid of the reference joint at node ``k`` spans the range the path allows there,
     ``qdot_i = f_i'(s_k) sdot`` for ``n_v`` values of ``sdot`` in ``[0, sdot_max]`` (a grid uniform in
     ``qdot_i`` would leave almost no resolution where the joint nearly stands still).
 
     Where the reference joint turns round inside an interval (``f_i'`` changes sign) the path is no
-    function of ``q_i`` and (5.41) is meaningless; where it nearly stands still,
+    function of ``q_i`` and (5.16) is meaningless; where it nearly stands still,
     ``sddot = (qddot_i - f_i'' sdot²) / f_i'`` is so ill-conditioned that the grid hardly contains an
     admissible transition and the method crawls (times many times the optimum). The reference joint
-    is no clock there -- the failure the joint selection criterion (5.44) is meant to avoid. Such an
+    is no clock there -- the failure the joint selection criterion (5.18) is meant to avoid. Such an
     interval (turning round, or ``|f_i'| < clock_tol max |f_i'|`` at one of its ends) is handled as
     ``at_turning`` says: ``"path"`` (default) times it by the path parameter like :func:`dp_path`
     (constant ``sddot``, ``Δt = 2 Δs / (sdot_k + sdot_{k+1})``) and lists it in ``info["turning_s"]``;
@@ -148,7 +148,7 @@ def dp_joint(
         The reference joint (1, 2, 3); None: :func:`select_reference_joint`; ``"all"``: solve with
         each joint and return the fastest (the times of all three in ``info["by_reference"]``).
     qdot_max : float or array_like (3,), optional
-        Joint velocity limits in rad/s (5.35); none by default.
+        Joint velocity limits in rad/s (the thesis' (5.35)); none by default.
     sdot_max : float, "vlc" or None
         Top of the pseudo-velocity range, as in :func:`dp_path`.
     at_turning : {"path", "reject"}
@@ -165,7 +165,7 @@ def dp_joint(
     Returns
     -------
     Trajectory
-        ``method = "dp-joint"``, ``reference`` the joint used; ``t`` from the steps (5.41).
+        ``method = "dp-joint"``, ``reference`` the joint used; ``t`` from the steps (5.16).
         ``info``: ``velocity_jump`` and ``velocity_jumps`` (``"thesis"`` only: the largest jump as a
         fraction of the peak joint speed, and every joint's jump at every node in rad/s),
         ``sums`` (criterion 5.44, rad), ``turning_s`` (centres of the intervals where the
@@ -190,7 +190,7 @@ def dp_joint(
     >>> bool(traj.total_time < 1.1 * phase_plane(robot, path, n=30).total_time)
     True
 
-    (5.42) taken literally from the start lets the other joints leave the start moving:
+    (5.17) taken literally from the start lets the other joints leave the start moving:
 
     >>> literal = dp_joint(robot, path, n_s=30, n_v=80, reference=3, other_joints="thesis-literal")
     >>> bool(literal.info["start_jump"] > 0.01)
@@ -232,7 +232,7 @@ class _JointGrid:
 
     ``pd`` the path dynamics at the nodes, ``v`` the grid of ``sdot``, ``vel_ok`` (nodes x n_v) where
     the path's joint velocities ``f' v`` respect ``qdot_max``, and ``quadratic`` the coefficients
-    ``(M, K, G)`` of the inverse dynamics at the nodes (for the other joints by (5.42)).
+    ``(M, K, G)`` of the inverse dynamics at the nodes (for the other joints by (5.17), thesis (5.42)).
     """
 
     pd: PathDynamics
@@ -246,7 +246,7 @@ class _JointGrid:
 
     @property
     def sums(self) -> np.ndarray:
-        """The sums of criterion (5.44) on these nodes."""
+        """The sums of criterion (5.18), thesis (5.44) on these nodes."""
         return np.abs(np.diff(self.pd.q, axis=0)).sum(axis=0)
 
     @property
@@ -299,16 +299,16 @@ def _stage(grid: _JointGrid, i: int, turning: np.ndarray, k: int):
         dqi = q[k + 1, i] - q[k, i]
         qa, qb = dq[k, i] * v, dq[k + 1, i] * v  # the reference joint's velocities on the two grids
         with np.errstate(divide="ignore", invalid="ignore"):
-            dt = 2 * dqi / (qa[:, None] + qb[None, :])  # (5.41)
+            dt = 2 * dqi / (qa[:, None] + qb[None, :])  # (5.16)
         dt = np.where(np.isfinite(dt) & (dt > 0), dt, np.inf)
-        qdd_i = (qb[None, :] ** 2 - qa[:, None] ** 2) / (2 * dqi)  # (5.40)
-        literal = grid.other_joints == "thesis-literal"  # (5.42) from the start, breaking the rest condition
+        qdd_i = (qb[None, :] ** 2 - qa[:, None] ** 2) / (2 * dqi)  # (5.16)
+        literal = grid.other_joints == "thesis-literal"  # (5.17) from the start, breaking the rest condition
         if literal or (grid.other_joints == "thesis" and k > 0):  # from rest: the first interval stays on the path
             return _thesis_stage(grid, k, dt, lo, hi)
         # the path's acceleration that makes joint i accelerate so, at either end
         sdd_a = (qdd_i - ddq[k, i] * v2[:, None]) / dq[k, i]
         sdd_b = (qdd_i - ddq[k + 1, i] * v2[None, :]) / dq[k + 1, i]
-    # tau = M qddot + C qdot + G with qddot = f'' sdot² + f' sddot, i.e. (5.6)
+    # tau = M qddot + C qdot + G with qddot = f'' sdot² + f' sddot, i.e. (5.3)
     ta = m[k][:, None, None] * sdd_a[None] + (c[k][:, None] * v2[None, :] + g[k][:, None])[:, :, None]
     tb = m[k + 1][:, None, None] * sdd_b[None] + (c[k + 1][:, None] * v2[None, :] + g[k + 1][:, None])[:, None, :]
     ok = np.isfinite(dt) & grid.vel_ok[k][:, None] & grid.vel_ok[k + 1][None, :]
@@ -317,17 +317,17 @@ def _stage(grid: _JointGrid, i: int, turning: np.ndarray, k: int):
 
 
 def _thesis_stage(grid: _JointGrid, k: int, dt: np.ndarray, lo, hi):
-    """Interval ``k`` with every joint at constant acceleration, (5.40)-(5.42).
+    """Interval ``k`` with every joint at constant acceleration, (5.16)-(5.17), thesis (5.40)-(5.42).
 
     Returns ``(dt, ok, ta, tb)`` like :func:`_stage`: ``ta``, ``tb`` are the torques (3, n_v, n_v)
-    at both nodes from the inverse dynamics with the velocities of (5.42) and the accelerations.
+    at both nodes from the inverse dynamics with the velocities of (5.17) and the accelerations.
     """
     q, dq, v = grid.pd.q, grid.pd.dq, grid.v
     M, K, G = grid.quadratic
     good = np.isfinite(dt)
     step = np.where(good, dt, 1.0)
     qb = dq[k + 1][None, :] * v[:, None]  # every joint's path velocity at node k+1, per b
-    vk = 2 * (q[k + 1] - q[k])[None, None, :] / step[..., None] - qb[None, :, :]  # (5.42), (n_v, n_v, 3)
+    vk = 2 * (q[k + 1] - q[k])[None, None, :] / step[..., None] - qb[None, :, :]  # (5.17), (n_v, n_v, 3)
     acc = (qb[None, :, :] - vk) / step[..., None]
     ta = (
         np.einsum("lj,abj->lab", M[k], acc)
@@ -347,7 +347,8 @@ def _thesis_stage(grid: _JointGrid, k: int, dt: np.ndarray, lo, hi):
 
 
 def _dp_joint_one(ref: int, grid: _JointGrid) -> Trajectory:
-    """Singh and Leu's DP with reference joint ``ref`` (1-based): Bellman's recursion (5.43) and its result."""
+    """Singh and Leu's DP with reference joint ``ref`` (1-based): Bellman's recursion (5.15), thesis (5.43) and its
+    result."""
     pd, v, i = grid.pd, grid.v, ref - 1
     s, n_s = pd.s, len(pd.s) - 1
     turning = _no_clock(grid, i)
@@ -399,7 +400,7 @@ def _dp_joint_one(ref: int, grid: _JointGrid) -> Trajectory:
 
 
 def _velocity_jumps(grid: _JointGrid, sdot: np.ndarray, dts: np.ndarray, turning: np.ndarray) -> dict:
-    """(5.42): the velocities with which the joints leave node k, against those they arrived with."""
+    """(5.17), thesis (5.42): the velocities with which the joints leave node k, against those they arrived with."""
     q, dq, n_s = grid.pd.q, grid.pd.dq, len(dts)
     leave = 2 * np.diff(q, axis=0) / dts[:, None] - dq[1:] * sdot[1:, None]
     on_path = turning | (np.arange(n_s) == 0)
@@ -414,7 +415,7 @@ def _velocity_jumps(grid: _JointGrid, sdot: np.ndarray, dts: np.ndarray, turning
 def _quadratic_dynamics(robot: DeltaRobot, q: np.ndarray):
     """``tau = M qddot + qdot^T K qdot + G`` at every node: ``M`` (n, 3, 3), ``K`` (n, 3, 3, 3), ``G`` (n, 3).
 
-    The inverse dynamics (A.13) is linear in ``qddot`` and exactly quadratic in ``qdot`` (``C qdot``
+    The inverse dynamics (3.5), thesis (A.13) is linear in ``qddot`` and exactly quadratic in ``qdot`` (``C qdot``
     with ``C`` linear in ``qdot``), so seven evaluations per node give its coefficients;
     ``tau_l = sum_j M_lj qddot_j + sum_ij K_lij qdot_i qdot_j + G_l`` (``K`` symmetric in ``i, j``).
     """

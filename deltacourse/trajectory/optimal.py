@@ -1,11 +1,11 @@
 """A time-optimal timing whose torque limits hold between the nodes too: the convex program with interior points.
 
-Every other timing method of the course checks the limits (5.8) at its nodes only. Between two nodes
-the motion has a constant pseudo-acceleration ``a_k`` (5.29), so ``b = sdot²`` is linear in ``s``,
+Every other timing method of the course checks the limits (5.4), thesis (5.8) at its nodes only. Between two nodes
+the motion has a constant pseudo-acceleration ``a_k`` (5.11), so ``b = sdot²`` is linear in ``s``,
 
-    b(s) = (1 - w) b_k + w b_{k+1},   s = s_k + w Δs_k,   0 <= w <= 1,
+    b(s) = (1 - w) b_k + w b_{k+1},   s = s_k + w Δs_k,   0 <= w <= 1,        (5.33, with xi for w)
 
-while ``mu, nu, gamma`` of (5.6) keep changing with ``s``: the torque in between is not the
+while ``mu, nu, gamma`` of (5.3) keep changing with ``s``: the torque in between is not the
 interpolation of the torques at the ends, and it can exceed the limit although both ends meet it. A
 coarse grid is therefore *not* a conservative approximation of the continuous problem. But at any
 point inside the interval the torque,
@@ -46,7 +46,7 @@ _MIN_WIDTH = 1e-3
 
 @dataclass(frozen=True, eq=False)
 class _CheckPoints:
-    """The points at which the motion is checked: interval ``k``, fraction ``w`` of it, and (5.6) there.
+    """The points at which the motion is checked: interval ``k``, fraction ``w`` of it, and (5.3), thesis (5.6) there.
 
     ``node`` marks the two ends of every interval (``w = 0``: node ``k``, ``w = 1``: node ``k + 1``,
     each with the coefficients of that node), ``lattice`` the interior points nearest to the multiples
@@ -85,7 +85,7 @@ class _CheckPoints:
         return self.m, self.c, self.g
 
     def extend(self, robot: DeltaRobot, pd: PathDynamics, k, w) -> _CheckPoints:
-        """These points and the interior points ``(k, w)`` (off the lattice), with (5.6) evaluated there.
+        """These points and the interior points ``(k, w)`` (off the lattice), with (5.3), thesis (5.6) evaluated there.
 
         Raises ValueError (from :meth:`PathDynamics.on`) if gravity alone needs more torque than
         allowed at one of them.
@@ -102,7 +102,8 @@ class _CheckPoints:
         )
 
     def ratios(self, b: np.ndarray, a: np.ndarray, tau_max: np.ndarray) -> np.ndarray:
-        """``tau_i / tau_max_i`` at every point (P, 3) for ``b`` at the nodes and ``a`` per interval (5.6), (5.29)."""
+        """``tau_i / tau_max_i`` at every point (P, 3) for ``b`` at the nodes and ``a`` per interval (5.3), (5.11),
+        thesis (5.6), (5.29)."""
         bw = (1.0 - self.w) * b[self.k] + self.w * b[self.k + 1]
         return (self.m * a[self.k, None] + self.c * bw[:, None] + self.g) / tau_max
 
@@ -174,7 +175,7 @@ def time_optimal(robot: DeltaRobot, path, n: int = 200, tol: float = 1e-3, tau_m
     """The fastest timing along a path whose torques stay within ``(1 + tol) tau_max`` along the whole motion.
 
     The discrete model of :func:`~deltacourse.trajectory.convex_topp` -- ``n + 1`` equally spaced
-    nodes, a constant pseudo-acceleration per interval (5.29), the time (5.30), the torque limits at
+    nodes, a constant pseudo-acceleration per interval (5.11), thesis (5.29), the time (5.11), the torque limits at
     both ends of every interval -- with the limits imposed inside the intervals too, wherever the
     motion needs it. The motion is checked at :func:`~deltacourse.trajectory.result.peak_points_per_interval`
     equally spaced points of every interval (10 at ``n >= 200``) and at both its ends; between two of

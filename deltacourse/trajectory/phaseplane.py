@@ -128,7 +128,7 @@ def _switching_curve(lo, hi, xcap, h):
 def sweep(pd: PathDynamics):
     """The phase plane's two sweeps on the grid of ``pd``: ``(x, u, decelerating, K, slack)``.
 
-    ``x = sdot²`` at the nodes, the constant ``u = sddot`` of every interval (5.29), which intervals
+    ``x = sdot²`` at the nodes, the constant ``u = sddot`` of every interval (5.11), thesis (5.29), which intervals
     brake along a backward curve, the envelope ``K`` of the braking curves and the largest slack a step
     needed by rounding (see :func:`_switching_curve`). :func:`phase_plane` turns it into a Trajectory;
     :func:`~deltacourse.trajectory.time_optimal` starts from it.
@@ -142,16 +142,16 @@ def phase_plane(robot: DeltaRobot, path, n: int = 50, tau_max=None, dynamics=Non
     """Time-optimal timing by the phase-plane method (Bobrow; Shin and McKay; thesis §5.1).
 
     In the phase plane ``(s, sdot)`` the fastest motion accelerates as hard as the torques allow,
-    ``sddot = beta`` (5.18), and brakes as hard as they allow, ``sddot = alpha`` (5.19), switching between
-    the two at switching points (§5.1.3, Figs. 5.1-5.2): where a braking curve meets the velocity limit
-    curve tangentially, at a corner of the VLC, or where a joint's inertia along the path ``mu_i(s)``
+    ``sddot = beta`` (5.10), thesis (5.18), and brakes as hard as they allow, ``sddot = alpha`` (5.10), switching
+    between the two at switching points (course §5.2, thesis §5.1.3, Figs. 5.1-5.2): where a braking curve meets
+    the velocity limit curve tangentially, at a corner of the VLC, or where a joint's inertia along the path ``mu_i(s)``
     changes sign (frequent on a Delta robot). The result is bang-bang: at every instant some actuator
     is at its torque limit.
 
     Discretization: ``n + 1`` equally spaced nodes; on each interval the pseudo-acceleration is
-    constant (5.29), and a step is admissible when the torques (5.6) meet their limits at *both* ends
+    constant (5.11), and a step is admissible when the torques (5.3) meet their limits at *both* ends
     of the interval -- the same discrete model as :func:`dp_path`, so that the two can be compared.
-    The time follows from the nodes with (5.30). See :func:`_switching_curve` for how the backward
+    The time follows from the nodes with (5.11). See :func:`_switching_curve` for how the backward
     curves from the end and from all switching points are integrated in one sweep.
 
     The forward sweep is greedy: at every node it keeps the largest admissible pseudo-velocity. With the

@@ -45,18 +45,18 @@ class Trajectory:
     ----------
     total_time : float
         Traversal time in s, ``sum_k 2 Δs_k / (sdot_k + sdot_{k+1})`` (constant pseudo-acceleration
-        between nodes, 5.30); ``dp-joint``: the sum of the reference joint's steps (5.41);
+        between nodes, (5.11)); ``dp-joint``: the sum of the reference joint's steps (5.16), thesis (5.41);
         ``dmoc``: the sum of the time steps, which are unknowns of that problem.
     t : numpy.ndarray, shape (n + 1,)
         Time at the nodes, ``t[0] = 0``, ``t[-1] = total_time``.
     s, sdot : numpy.ndarray, shape (n + 1,)
         Arc length (m) and pseudo-velocity (m/s) at the nodes; ``sdot[0] = sdot[-1] = 0``.
     sddot : numpy.ndarray, shape (n,)
-        The constant pseudo-acceleration of each interval, ``(sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.29).
+        The constant pseudo-acceleration of each interval, ``(sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.11).
     theta, dtheta : numpy.ndarray, shape (n + 1, 3)
         Joint angles ``f(s_k)`` and velocities ``f'(s_k) sdot_k``.
     tau : numpy.ndarray, shape (n + 1, 3)
-        Joint torques at the nodes. ``phase-plane``, ``dp-path``, ``dp-joint``: from (5.6) with the
+        Joint torques at the nodes. ``phase-plane``, ``dp-path``, ``dp-joint``: from (5.3) with the
         motion of the interval that starts at the node (the last node: the end of the last interval).
         ``dmoc``: the constant torque of the interval that starts at the node (the last node repeats
         the last interval's).
@@ -77,7 +77,7 @@ class Trajectory:
         The robot whose dynamics the timing obeys (it may carry a payload that ``path.robot`` does not).
     peak_torque_ratio : float
         The largest ``|tau_i| / tau_max_i`` of the whole motion, *between* the nodes too: the motion with
-        each interval's constant ``sddot`` (5.29), the one :func:`deltacourse.control.plan_reference`
+        each interval's constant ``sddot`` (5.11), the one :func:`deltacourse.control.plan_reference`
         plays, checked at :func:`peak_points_per_interval` points of every interval and at both its
         ends (:func:`~deltacourse.trajectory.evaluate_dense`). Above 1 the motors cannot follow the
         timing; the methods that check the limits at the nodes only reach 1.05 on the thesis' spiral.
@@ -166,8 +166,8 @@ def assemble_trajectory(
 ) -> Trajectory:
     """A Trajectory from the pseudo-velocities at the nodes of ``pd``.
 
-    Unless the method gives its own, the times follow from (5.30), the accelerations from (5.29) and
-    the torques from (5.6) with each interval's acceleration (:meth:`PathDynamics.node_torques`).
+    Unless the method gives its own, the times follow from (5.11), thesis (5.30), the accelerations from (5.11) and
+    the torques from (5.3) with each interval's acceleration (:meth:`PathDynamics.node_torques`).
     ``info`` gains ``effort``, ``∫ Σ (tau_i / tau_max_i)² dt`` (per interval the mean of the two ends),
     and ``tau_max``; and ``dynamics``, the model the timing planned with, where it is not Codourey's
     (:attr:`Trajectory.peak_torque_ratio` checks with the same model).
@@ -208,8 +208,8 @@ def evaluate_dense(
     """Re-evaluate a trajectory's torques between its nodes, with constant ``sddot`` per interval.
 
     Every method of this module decides at the nodes only. Between two nodes the pseudo-acceleration is
-    taken constant, ``sddot_k = (sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.29), so ``sdot² `` grows
-    linearly in ``s``; the torques (5.6) along this motion are evaluated at ``per_interval + 1``
+    taken constant, ``sddot_k = (sdot_{k+1}² - sdot_k²) / (2 Δs_k)`` (5.11), thesis (5.29), so ``sdot² `` grows
+    linearly in ``s``; the torques (5.3) along this motion are evaluated at ``per_interval + 1``
     points of every interval. A method that checks the limits only at the nodes overshoots them in
     between; this function measures by how much.
 
