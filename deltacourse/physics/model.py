@@ -11,7 +11,7 @@ The model is a kinematic tree cut open at the plate and closed again by constrai
   ``2 m_b`` without spin about their own axis;
 * the **plate** on three slides (a Delta robot's plate only translates), with ``m_c`` and the payload;
 * three ``connect`` **equality constraints** that pull the site at each forearm's lower end onto the plate's
-  joint ``P_i = P + R_B e_i``.
+  joint ``Q_i = P + R_B e_i`` (1.4).
 
 Twelve joints less nine constraint equations leave the three degrees of freedom of the robot. Two mass
 distributions of the forearms are built:
@@ -315,7 +315,7 @@ def assemble(robot: DeltaRobot, theta) -> np.ndarray:
     """The model's joint values ``qpos`` of the assembled robot at the motor angles ``theta``.
 
     The plate is where the forward kinematics (2.6) puts it; forearm ``i`` must point from the elbow ``E_i``
-    along ``u = (P_i - E_i) / L_B``. In leg ``i``'s frame the hinge ``tilt`` turns the rod out of the leg's
+    along ``u = (Q_i - E_i) / L_B``. In leg ``i``'s frame the hinge ``tilt`` turns the rod out of the leg's
     vertical plane, ``u_y = -sin(tilt)``, and the arm's and the swing's rotations about the same axis add up to
     the angle of ``(u_x, u_z)`` in that plane, ``theta_i + swing_i = angle(u) - angle(u_home)``. Evaluated as
     one CasADi function of the course's symbolic kinematics.
