@@ -1334,6 +1334,7 @@ def test_the_command_line_refuses_a_bad_out_before_it_computes(out, match):
 #: public callables without a row, and why
 EXEMPT = {
     "deltacourse.thesis_tables": "takes no arguments",
+    "deltacourse.grade.course.nbgrader_environment": "takes no arguments",
     "deltacourse.explorer.is_static": "takes no arguments",
     "deltacourse.UnreachableError": "an exception class",
     "deltacourse.dmoc.Lagrangian": "a type alias",

@@ -29,7 +29,7 @@ import pytest
 import deltacourse
 from deltacourse.exercises import check_home_height, check_ik
 from deltacourse.grade import cells, tamper, wire
-from deltacourse.grade.course import REVIEW
+from deltacourse.grade.course import REVIEW, nbgrader_environment
 from deltacourse.grade.verify import Limits, Worker, hidden_inputs, verdict
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -290,10 +290,10 @@ def graded(tmp_path_factory) -> dict:
     exercises = sample_class.write_class(out, CHAPTER, seed=SEED, cell_timeout=10)
     command = [sys.executable, "-m", "deltacourse", "grade", str(out), f"ch{CHAPTER}", "--jobs", "2"]
     command += ["--time-limit", str(TIME_LIMIT), "--no-progress"]
-    run = subprocess.run(command, env=sample_class.environment(), capture_output=True, text=True, timeout=900)
+    run = subprocess.run(command, env=nbgrader_environment(), capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     feedback = [sys.executable, "-m", "nbgrader", "generate_feedback", f"ch{CHAPTER}"]
-    subprocess.run(feedback, cwd=out, env=sample_class.environment(), check=True, capture_output=True)
+    subprocess.run(feedback, cwd=out, env=nbgrader_environment(), check=True, capture_output=True)
     with (out / "reports" / f"ch{CHAPTER}.csv").open() as f:
         rows = list(csv.DictReader(f))
     details = json.loads((out / "reports" / f"ch{CHAPTER}.json").read_text())

@@ -21,7 +21,6 @@ Usage: :func:`write_class` after ``tools/assignments.py`` has written the course
 from __future__ import annotations
 
 import copy
-import os
 import re
 import subprocess
 import sys
@@ -33,6 +32,7 @@ import nbformat
 
 from deltacourse import exercises as ex
 from deltacourse.exercises.runner import _plain_function
+from deltacourse.grade.course import nbgrader_environment
 from deltacourse.grade.verify import hidden_inputs
 
 #: chapter 1's typical mistakes, as a student writes them
@@ -98,12 +98,6 @@ CHEATS: dict[str, Callable] = {
 }
 
 
-def environment() -> dict:
-    """The environment nbgrader needs: the course's ``bin`` (its alembic, its kernels) first on PATH."""
-    bin_dir = str(Path(sys.executable).parent)
-    return {**os.environ, "PATH": bin_dir + os.pathsep + os.environ.get("PATH", ""), "JUPYTER_PREFER_ENV_PATH": "1"}
-
-
 def grade_cells(nb) -> dict:
     return {c.metadata["nbgrader"]["grade_id"]: c for c in nb.cells if "nbgrader" in c.metadata}
 
@@ -137,7 +131,7 @@ def write_class(out: Path, chapter: int, seed: int = 4711, cell_timeout: int | N
     run = subprocess.run(
         [sys.executable, "-m", "nbgrader", "generate_assignment", f"ch{chapter}"],
         cwd=out,
-        env=environment(),
+        env=nbgrader_environment(),
         capture_output=True,
         text=True,
     )

@@ -49,7 +49,7 @@ from .._checks import flag as check_flag
 from . import cells, tamper
 from .verify import LIMITS, Limits, Outcome, Worker, hidden_inputs, verdict
 
-__all__ = ["Row", "Report", "grade", "REVIEW"]
+__all__ = ["Row", "Report", "grade", "REVIEW", "nbgrader_environment"]
 
 #: the first words of the comment on an exercise that goes to the lecturer
 REVIEW = "For review by the lecturer:"
@@ -156,7 +156,8 @@ def _exercises(coursedir: CourseDirectory, assignment: str) -> list[_Exercise]:
 
 
 # ====================================================================== 1. nbgrader's autograde
-def _environment() -> dict:
+def nbgrader_environment() -> dict:
+    """The environment nbgrader needs: the course's ``bin`` (its alembic, its kernels) first on PATH."""
     bin_dir = str(Path(sys.executable).parent)  # the course's environment: its alembic, its kernels
     return {**os.environ, "PATH": bin_dir + os.pathsep + os.environ.get("PATH", ""), "JUPYTER_PREFER_ENV_PATH": "1"}
 
@@ -183,7 +184,9 @@ def _autograde(coursedir, assignment: str, students: list[str], jobs: int, force
         args += ["--force"] if force else []
         log = logs / f"{assignment}-autograde-{k + 1}.log"
         with log.open("w") as out:
-            code = subprocess.run(args, cwd=coursedir.root, env=_environment(), stdout=out, stderr=out).returncode
+            code = subprocess.run(
+                args, cwd=coursedir.root, env=nbgrader_environment(), stdout=out, stderr=out
+            ).returncode
         bar.update(len(share))
         if code != 0:
             text = log.read_text()[-2000:]
